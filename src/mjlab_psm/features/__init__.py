@@ -1,0 +1,50 @@
+"""One implementation of PSM's features, for clips (over time) and simulators (over envs)."""
+
+# mjlab imports registered task packages (ours among them) when it first loads;
+# loading it before our submodules keeps that from re-entering a half-imported one.
+import mjlab  # noqa: F401, I001
+
+
+from mjlab_psm.features.command import (
+  LOOKAHEADS,
+  command_cues,
+  constant_twist,
+)
+from mjlab_psm.features.frames import points_in_root_frame, yaw_frame_twist
+from mjlab_psm.features.gait import (
+  GAIT_NAMES,
+  ContactRule,
+  duty_cycle,
+  foot_contact,
+  gait_descriptors,
+)
+from mjlab_psm.features.layout import (
+  FEATURE_VERSION,
+  FPS,
+  HISTORY_LEN,
+  HORIZON,
+  FeatureLayout,
+)
+from mjlab_psm.features.mirror import Mirror
+from mjlab_psm.features.step import history_step, target_step
+
+__all__ = [
+  "FEATURE_VERSION",
+  "FPS",
+  "GAIT_NAMES",
+  "HISTORY_LEN",
+  "HORIZON",
+  "LOOKAHEADS",
+  "ContactRule",
+  "FeatureLayout",
+  "Mirror",
+  "command_cues",
+  "constant_twist",
+  "duty_cycle",
+  "foot_contact",
+  "gait_descriptors",
+  "history_step",
+  "points_in_root_frame",
+  "target_step",
+  "yaw_frame_twist",
+]

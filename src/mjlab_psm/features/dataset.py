@@ -1,0 +1,132 @@
+"""Training windows and normalisation statistics from a set of clips.
+
+The saved .npz is the contract with `mjlab_psm.predictor` (which never imports
+the simulator side): windows, channel names, mirror tables and statistics.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from mjlab_psm.features.gait import ContactRule
+from mjlab_psm.features.layout import (
+  FEATURE_VERSION,
+  FPS,
+  HISTORY_LEN,
+  HORIZON,
+  FeatureLayout,
+)
+from mjlab_psm.features.offline import clip_features, windows
+from mjlab_psm.motion.clip import Clip, require_length
+from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.resample import resample
+from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
+from mjlab_psm.robots import G1, RobotSpec
+
+STD_FLOOR = 1e-3
+
+
+@dataclass
+class DatasetSummary:
+  clips: list[str] = field(default_factory=list)
+  minutes_total: dict[str, float] = field(default_factory=dict)
+  minutes_kept: dict[str, float] = field(default_factory=dict)
+  windows: dict[str, int] = field(default_factory=dict)
+
+  def table(self) -> str:
+    rows = [f"{'clip':<24}{'minutes':>9}{'kept':>9}{'windows':>10}"]
+    for c in self.clips:
+      rows.append(
+        f"{c:<24}{self.minutes_total[c]:>9.2f}{self.minutes_kept[c]:>9.2f}"
+        f"{self.windows[c]:>10d}"
+      )
+    rows.append(
+      f"{'total':<24}{sum(self.minutes_total.values()):>9.2f}"
+      f"{sum(self.minutes_kept.values()):>9.2f}{sum(self.windows.values()):>10d}"
+    )
+    return "\n".join(rows)
+
+
+def build_dataset(
+  clips: Sequence[Clip],
+  robot: RobotSpec = G1,
+  walking: WalkingFilterCfg | None = None,
+  rule: ContactRule | None = None,
+  progress: bool = True,
+) -> tuple[dict[str, np.ndarray], DatasetSummary]:
+  """Arrays in the predictor's dataset format, and what the filter kept."""
+  walking = walking or WalkingFilterCfg()
+  rule = rule or ContactRule()
+  layout = FeatureLayout.from_robot(robot)
+  kin = RobotKinematics(robot)
+  summary = DatasetSummary()
+  hist, cmd, tgt, idx = [], [], [], []
+  for ci, clip in enumerate(tqdm(clips, desc="clips", disable=not progress)):
+    clip = resample(clip, FPS)
+    require_length(clip, HISTORY_LEN + HORIZON)
+    summary.clips.append(clip.name)
+    summary.minutes_total[clip.name] = clip.num_frames / FPS / 60
+    kept, count = 0, 0
+    for seg in walking_segments(clip, walking):
+      if seg.num_frames < HISTORY_LEN + HORIZON:
+        continue
+      h, c, t = windows(clip_features(seg, kin.forward(seg), layout, rule))
+      hist.append(h)
+      cmd.append(c)
+      tgt.append(t)
+      idx.append(torch.full((h.shape[0],), ci, dtype=torch.int64))
+      kept += seg.num_frames
+      count += h.shape[0]
+    summary.minutes_kept[clip.name] = kept / FPS / 60
+    summary.windows[clip.name] = count
+  if not hist:
+    raise ValueError("no training windows: the walking filter kept nothing")
+  h, c, t = torch.cat(hist), torch.cat(cmd), torch.cat(tgt)
+  data = {
+    "history": h.numpy(),
+    "command": c.numpy(),
+    "target": t.numpy(),
+    "clip_index": torch.cat(idx).numpy(),
+    "clip_names": np.array(summary.clips),
+    "history_names": np.array(layout.history_names),
+    "command_names": np.array(layout.command_names),
+    "target_names": np.array(layout.target_names),
+    "fps": np.array(FPS),
+    "history_len": np.array(HISTORY_LEN),
+    "horizon": np.array(HORIZON),
+    "feature_version": np.array(FEATURE_VERSION),
+    "robot": np.array(robot.name),
+  }
+  for block, arr, mirror in (
+    ("history", h, layout.history_mirror),
+    ("command", c, layout.command_mirror),
+    ("target", t, layout.target_mirror),
+  ):
+    flat = arr.reshape(-1, arr.shape[-1]).double()
+    data[f"{block}_mean"] = flat.mean(0).float().numpy()
+    data[f"{block}_std"] = flat.std(0).clamp_min(STD_FLOOR).float().numpy()
+    data[f"{block}_mirror_perm"] = np.array(mirror.perm, dtype=np.int64)
+    data[f"{block}_mirror_sign"] = np.array(mirror.sign, dtype=np.float32)
+  return data, summary
+
+
+def save_dataset(data: dict[str, np.ndarray], path: str | Path) -> None:
+  """Write atomically, so a failed build never leaves a half-written file."""
+  path = Path(path)
+  path.parent.mkdir(parents=True, exist_ok=True)
+  fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
+  os.close(fd)
+  try:
+    np.savez_compressed(tmp, **data)
+    os.replace(tmp, path)
+  except BaseException:
+    Path(tmp).unlink(missing_ok=True)
+    raise

@@ -1,0 +1,99 @@
+"""Gait descriptors, measured the same way on clips and in the simulator.
+
+All inputs are world-frame sole-site poses (`RobotSpec.foot_sites`), so mocap
+and simulation decide contact by one kinematic rule (never a contact sensor,
+which mocap does not have).
+
+Descriptors per control step t (8 numbers, `GAIT_NAMES`):
+- step_length (m): |(p_L - p_R) . h|, foot separation along the root heading h
+  (horizontal unit vector of the root's x axis).
+- step_width (m): |(p_L - p_R) . l|, separation along the lateral axis l = z x h.
+- left/right_foot_pitch (rad): elevation of the foot's x axis below the
+  horizon, toe down positive (0 when flat).
+- left/right_foot_yaw (rad): foot heading minus root heading, wrapped to
+  (-pi, pi]; positive turns the toe to the robot's left.
+- root_height (m): root z above the ground plane z = 0 (flat ground).
+- duty_cycle (fraction): share of the trailing `window` steps (t included)
+  in double support, both feet in contact; fewer steps at a clip's start.
+Contact: sole site below `height` (m) and moving slower than `speed` (m/s)
+horizontally, speed by a backward difference at the control rate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from mjlab_psm.features.frames import heading, pitch_of_x_axis, wrap_to_pi
+
+GAIT_NAMES = (
+  "step_length",
+  "step_width",
+  "left_foot_pitch",
+  "right_foot_pitch",
+  "left_foot_yaw",
+  "right_foot_yaw",
+  "root_height",
+  "duty_cycle",
+)
+
+
+@dataclass(frozen=True)
+class ContactRule:
+  height: float = 0.04
+  """Sole-site height (m) below which a foot may be in contact."""
+  speed: float = 0.3
+  """Horizontal sole speed (m/s) below which a low foot is in contact."""
+  duty_window: int = 50
+  """Trailing window (control steps, 1 s at 50 Hz) of the duty cycle."""
+
+
+def foot_contact(
+  foot_pos_w: torch.Tensor, fps: float, rule: ContactRule = ContactRule()
+) -> torch.Tensor:
+  """Contact flags (..., T, 2) from sole positions (..., T, 2, 3)."""
+  step = foot_pos_w[..., 1:, :, :2] - foot_pos_w[..., :-1, :, :2]
+  speed = torch.linalg.norm(step, dim=-1) * fps
+  speed = torch.cat([speed[..., :1, :], speed], dim=-2)
+  return (foot_pos_w[..., 2] < rule.height) & (speed < rule.speed)
+
+
+def duty_cycle(contact: torch.Tensor, window: int) -> torch.Tensor:
+  """Trailing double-support fraction (..., T) from contact flags (..., T, 2)."""
+  double = (contact[..., 0] & contact[..., 1]).to(torch.float32)
+  total = torch.cumsum(double, dim=-1)
+  shifted = torch.nn.functional.pad(total, (window, 0))[..., : total.shape[-1]]
+  count = torch.clamp(
+    torch.arange(1, total.shape[-1] + 1, device=total.device), max=window
+  )
+  return (total - shifted) / count
+
+
+def gait_descriptors(
+  root_pos: torch.Tensor,
+  root_quat: torch.Tensor,
+  foot_pos_w: torch.Tensor,
+  foot_quat_w: torch.Tensor,
+  duty: torch.Tensor,
+) -> torch.Tensor:
+  """Descriptors (..., 8) from root (..., 3|4), feet (..., 2, 3|4) and duty (...,)."""
+  yaw = heading(root_quat)
+  h = torch.stack([torch.cos(yaw), torch.sin(yaw)], dim=-1)
+  lat = torch.stack([-h[..., 1], h[..., 0]], dim=-1)
+  sep = foot_pos_w[..., 0, :2] - foot_pos_w[..., 1, :2]
+  pitch = pitch_of_x_axis(foot_quat_w)
+  foot_yaw = wrap_to_pi(heading(foot_quat_w) - yaw.unsqueeze(-1))
+  return torch.stack(
+    [
+      (sep * h).sum(-1).abs(),
+      (sep * lat).sum(-1).abs(),
+      pitch[..., 0],
+      pitch[..., 1],
+      foot_yaw[..., 0],
+      foot_yaw[..., 1],
+      root_pos[..., 2],
+      duty,
+    ],
+    dim=-1,
+  )

@@ -1,0 +1,43 @@
+"""Per-step history and target vectors from kinematic state: the one place both
+the clip pipeline and the simulator-side state call, batched over any leading
+axes (time offline, envs online)."""
+
+from __future__ import annotations
+
+import torch
+
+from mjlab_psm.features.frames import points_in_root_frame
+from mjlab_psm.features.gait import gait_descriptors
+from mjlab_psm.features.layout import FeatureLayout
+
+
+def history_step(
+  layout: FeatureLayout,
+  joint_pos: torch.Tensor,
+  root_pos: torch.Tensor,
+  root_quat: torch.Tensor,
+  foot_pos_w: torch.Tensor,
+  twist: torch.Tensor,
+) -> torch.Tensor:
+  """(..., 17): history joints, sole positions in the root frame, yaw-frame twist.
+
+  `joint_pos` is (..., J) in robot order; `twist` is `yaw_frame_twist(...)`.
+  """
+  feet = points_in_root_frame(root_pos, root_quat, foot_pos_w)
+  joints = joint_pos[..., list(layout.history_joint_ids)]
+  return torch.cat([joints, feet.flatten(-2), twist], dim=-1)
+
+
+def target_step(
+  layout: FeatureLayout,
+  joint_pos: torch.Tensor,
+  root_pos: torch.Tensor,
+  root_quat: torch.Tensor,
+  foot_pos_w: torch.Tensor,
+  foot_quat_w: torch.Tensor,
+  duty: torch.Tensor,
+) -> torch.Tensor:
+  """(..., 25): upper-body joint angles, then the 8 gait descriptors."""
+  upper = joint_pos[..., list(layout.upper_body_joint_ids)]
+  gait = gait_descriptors(root_pos, root_quat, foot_pos_w, foot_quat_w, duty)
+  return torch.cat([upper, gait], dim=-1)

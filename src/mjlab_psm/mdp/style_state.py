@@ -1,0 +1,213 @@
+"""Per-env PSM state, updated every control step whatever the reward weights.
+
+mjlab never calls a reward term whose weight is 0, so state kept inside a
+reward would freeze during the locomotion-only phase of the curriculum. The
+state therefore lives in a command term: the command manager advances it after
+every step (after done envs were reset and a fresh forward pass) and resets it
+with its env. Its `command` is the style target for the *next* step.
+
+Per step it rolls the 25-step history of lower-body state and the contact
+window, measures the target vector (upper-body joints, gait descriptors) with
+the same feature code used on clips, integrates the velocity command into the
+18 command cues, and queries the frozen predictor once for all envs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import torch
+from mjlab.entity import Entity
+from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
+
+from mjlab_psm.features.command import command_cues, constant_twist
+from mjlab_psm.features.frames import yaw_frame_twist
+from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, foot_contact
+from mjlab_psm.features.layout import FPS, HISTORY_LEN, HORIZON, FeatureLayout
+from mjlab_psm.features.step import history_step, target_step
+from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.robots import ROBOTS
+
+if TYPE_CHECKING:
+  from mjlab.envs import ManagerBasedRlEnv
+
+
+@dataclass(kw_only=True)
+class StyleStateCfg(CommandTermCfg):
+  """Where PSM's per-env state and the frozen predictor live."""
+
+  resampling_time_range: tuple[float, float] = (1.0e9, 1.0e9)
+  entity_name: str = "robot"
+  twist_command_name: str = "twist"
+  """The velocity command term the predictor is conditioned on."""
+  predictor_path: str = ""
+  """TorchScript predictor; empty: the bundled G1 predictor."""
+  robot: str = "unitree_g1"
+  """Key of the robot spec in `mjlab_psm.robots.ROBOTS`."""
+  forecast_step: int = 0
+  """Which forecast step (0 = the next control step) is the style target."""
+  contact: ContactRule = field(default_factory=ContactRule)
+
+  def build(self, env: ManagerBasedRlEnv) -> StyleState:
+    return StyleState(self, env)
+
+
+class StyleState(CommandTerm):
+  cfg: StyleStateCfg
+
+  def __init__(self, cfg: StyleStateCfg, env: ManagerBasedRlEnv):
+    super().__init__(cfg, env)
+    if abs(1.0 / env.step_dt - FPS) > 1e-6:
+      raise ValueError(f"PSM assumes {FPS:g} Hz control, got {1 / env.step_dt:g} Hz")
+    if not 0 <= cfg.forecast_step < HORIZON:
+      raise ValueError(
+        f"forecast_step must be in [0, {HORIZON}), got {cfg.forecast_step}"
+      )
+    spec = ROBOTS[cfg.robot]
+    self.layout = FeatureLayout.from_robot(spec)
+    self.robot: Entity = env.scene[cfg.entity_name]
+    self.joint_ids = self.robot.find_joints(spec.joint_names, preserve_order=True)[0]
+    self.foot_site_ids = self.robot.find_sites(spec.foot_sites, preserve_order=True)[0]
+    self.predictor = load_style_predictor(cfg.predictor_path, self.layout, self.device)
+    n, dev = self.num_envs, self.device
+    n_hist, n_tgt = len(self.layout.history_names), len(self.layout.target_names)
+    self.history = torch.zeros(n, HISTORY_LEN, n_hist, device=dev)
+    self.contacts = torch.zeros(
+      n, cfg.contact.duty_window, 2, dtype=torch.bool, device=dev
+    )
+    self.prev_foot_pos = torch.zeros(n, 2, 3, device=dev)
+    self.steps = torch.zeros(n, dtype=torch.long, device=dev)
+    """Control steps recorded since the env's reset (the reset state counts)."""
+    self.cues = torch.zeros(n, len(self.layout.command_names), device=dev)
+    self.measured = torch.zeros(n, n_tgt, device=dev)
+    self.forecast = torch.zeros(n, HORIZON, n_tgt, device=dev)
+    self.forecast_valid = torch.zeros(n, dtype=torch.bool, device=dev)
+    """False until 25 steps of history exist after a reset, or if non-finite."""
+    self.nonfinite_count = torch.zeros((), dtype=torch.long, device=dev)
+    """Forecasts discarded because the predictor's input or output was NaN/inf."""
+    self.nonfinite_rewards = torch.zeros((), dtype=torch.long, device=dev)
+    """Style rewards zeroed because they were NaN/inf (counted by the rewards)."""
+    self._measured_at = -1
+    self._measured_now = torch.zeros(n, n_tgt, device=dev)
+    self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
+    self._err_steps = torch.zeros(n, device=dev)
+
+  @property
+  def command(self) -> torch.Tensor:
+    """(N, 25) the forecast target for the current step."""
+    return self.forecast[:, self.cfg.forecast_step]
+
+  def measure(self) -> torch.Tensor:
+    """Target vector (N, 25) of the current state, without advancing the state.
+
+    Reward terms run before the state advances, so they measure the present
+    from the current pose plus the stored contact window.
+    """
+    k = self._kinematics(slice(None))
+    window = self._window_with(slice(None), self._contact(slice(None), k["foot_pos_w"]))
+    return target_step(self.layout, **k, duty=self._duty(slice(None), window, 1))
+
+  def measure_cached(self) -> torch.Tensor:
+    """`measure()` once per env step, shared by all gait rewards of that step."""
+    if self._measured_at != self._env.common_step_counter:
+      self._measured_now = self.measure()
+      self._measured_at = self._env.common_step_counter
+    return self._measured_now
+
+  def reset(self, env_ids: torch.Tensor | slice | None) -> dict[str, float]:
+    extras = super().reset(env_ids)
+    steps = self._err_steps[env_ids]
+    seen = steps > 0
+    if seen.any():
+      mean = (self._err_sum[env_ids][seen] / steps[seen, None]).mean(0)
+      extras["upper_body_rmse"] = mean[0].item()
+      for i, name in enumerate(GAIT_NAMES):
+        extras[f"{name}_abs_error"] = mean[1 + i].item()
+    extras["nonfinite_forecasts"] = float(self.nonfinite_count.item())
+    extras["nonfinite_rewards"] = float(self.nonfinite_rewards.item())
+    self._err_sum[env_ids] = 0.0
+    self._err_steps[env_ids] = 0.0
+    return extras
+
+  def _kinematics(self, ids) -> dict[str, torch.Tensor]:
+    d = self.robot.data
+    return {
+      "joint_pos": d.joint_pos[ids][:, self.joint_ids],
+      "root_pos": d.root_link_pos_w[ids],
+      "root_quat": d.root_link_quat_w[ids],
+      "foot_pos_w": d.site_pos_w[ids][:, self.foot_site_ids],
+      "foot_quat_w": d.site_quat_w[ids][:, self.foot_site_ids],
+    }
+
+  def _contact(self, ids, foot_pos_w: torch.Tensor) -> torch.Tensor:
+    prev = torch.where(
+      (self.steps[ids] == 0)[:, None, None], foot_pos_w, self.prev_foot_pos[ids]
+    )
+    return foot_contact(torch.stack([prev, foot_pos_w], dim=1), FPS, self.cfg.contact)[
+      :, -1
+    ]
+
+  def _window_with(self, ids, contact: torch.Tensor) -> torch.Tensor:
+    return torch.cat([self.contacts[ids][:, 1:], contact[:, None]], dim=1)
+
+  def _duty(self, ids, window: torch.Tensor, extra: int) -> torch.Tensor:
+    """Double-support share of the recorded part of the trailing window."""
+    double = (window[..., 0] & window[..., 1]).float().sum(-1)
+    return double / torch.clamp(self.steps[ids] + extra, min=1, max=window.shape[1])
+
+  def _update_command(self, env_ids: torch.Tensor | None) -> None:
+    ids = slice(None) if env_ids is None else env_ids
+    k = self._kinematics(ids)
+    d = self.robot.data
+    twist = yaw_frame_twist(
+      k["root_quat"], d.root_link_lin_vel_w[ids], d.root_link_ang_vel_w[ids]
+    )
+    step = history_step(
+      self.layout, k["joint_pos"], k["root_pos"], k["root_quat"], k["foot_pos_w"], twist
+    )
+    self.history[ids] = torch.cat([self.history[ids][:, 1:], step[:, None]], dim=1)
+    self.contacts[ids] = self._window_with(ids, self._contact(ids, k["foot_pos_w"]))
+    self.prev_foot_pos[ids] = k["foot_pos_w"]
+    self.steps[ids] += 1
+    self.measured[ids] = target_step(
+      self.layout, **k, duty=self._duty(ids, self.contacts[ids], 0)
+    )
+    self._accumulate_errors(ids)
+    cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)[ids, :3]
+    self.cues[ids] = command_cues(constant_twist(cmd), 1.0 / FPS)
+    self._predict(ids)
+
+  def _accumulate_errors(self, ids) -> None:
+    """Online style error: this step's measurement against last step's forecast."""
+    upper = self.layout.num_upper
+    err = self.measured[ids] - self.forecast[ids][:, self.cfg.forecast_step]
+    rmse = err[:, :upper].square().mean(-1).sqrt()
+    row = torch.cat([rmse[:, None], err[:, upper:].abs()], dim=-1)
+    valid = self.forecast_valid[ids].float()
+    self._err_sum[ids] += row * valid[:, None]
+    self._err_steps[ids] += valid
+
+  def _predict(self, ids) -> None:
+    """One batched predictor query; non-finite inputs or outputs are masked."""
+    with torch.no_grad():
+      out = self.predictor(self.history[ids], self.cues[ids])
+    finite = (
+      torch.isfinite(out).flatten(1).all(-1)
+      & torch.isfinite(self.history[ids]).flatten(1).all(-1)
+      & torch.isfinite(self.cues[ids]).all(-1)
+    )
+    self.nonfinite_count += (~finite).sum()
+    self.forecast[ids] = torch.where(finite[:, None, None], out, 0.0)
+    self.forecast_valid[ids] = finite & (self.steps[ids] >= HISTORY_LEN)
+
+  def _update_metrics(self) -> None:
+    """Errors are accumulated where the measurement happens (`_update_command`)."""
+
+  def _resample_command(self, env_ids: torch.Tensor) -> None:
+    """Called on reset (the timer never expires): forget the episode."""
+    self.history[env_ids] = 0.0
+    self.contacts[env_ids] = False
+    self.steps[env_ids] = 0
+    self.forecast[env_ids] = 0.0
+    self.forecast_valid[env_ids] = False

@@ -1,0 +1,102 @@
+"""One clip type for every motion source: root pose and joint angles at a fixed rate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mjlab_psm.robots import RobotSpec
+
+
+class ClipError(ValueError):
+  """Bad motion input; the message names the file (and row or column)."""
+
+
+@dataclass(frozen=True)
+class Clip:
+  """A motion clip of one robot.
+
+  Quaternions are wxyz (mjlab's convention); positions are metres in a z-up
+  world; joint angles are radians in the robot spec's joint order.
+  """
+
+  name: str
+  fps: float
+  root_pos: np.ndarray
+  """(T, 3) root position in the world frame."""
+  root_quat: np.ndarray
+  """(T, 4) root orientation, wxyz, unit norm."""
+  joint_pos: np.ndarray
+  """(T, J) joint angles, robot spec order."""
+  source: str = ""
+  """Where the clip came from (file path), for error messages."""
+
+  @property
+  def num_frames(self) -> int:
+    return self.root_pos.shape[0]
+
+  @property
+  def duration(self) -> float:
+    return (self.num_frames - 1) / self.fps
+
+  def segment(self, start: int, stop: int, suffix: str = "") -> Clip:
+    """Frames [start, stop) as a new clip."""
+    return replace(
+      self,
+      name=self.name + suffix,
+      root_pos=self.root_pos[start:stop],
+      root_quat=self.root_quat[start:stop],
+      joint_pos=self.joint_pos[start:stop],
+    )
+
+
+def validate_clip(clip: Clip, robot: RobotSpec, joint_limits: np.ndarray) -> None:
+  """Refuse clips that would silently train on garbage.
+
+  `joint_limits` is (J, 2) in radians. Angles more than 0.5 rad beyond a limit
+  are far outside what retargeting produces but typical of degrees read as
+  radians, so they are rejected with a hint.
+  """
+  where = clip.source or clip.name
+  t = clip.num_frames
+  if clip.root_pos.shape != (t, 3) or clip.root_quat.shape != (t, 4):
+    raise ClipError(f"{where}: root arrays must be (T,3) and (T,4)")
+  if clip.joint_pos.shape != (t, len(robot.joint_names)):
+    raise ClipError(
+      f"{where}: expected {len(robot.joint_names)} joints, got {clip.joint_pos.shape}"
+    )
+  for label, arr in (
+    ("root position", clip.root_pos),
+    ("root quaternion", clip.root_quat),
+    ("joint angles", clip.joint_pos),
+  ):
+    bad = ~np.isfinite(arr)
+    if bad.any():
+      row, col = np.argwhere(bad)[0]
+      raise ClipError(f"{where}: NaN or inf in {label} at frame {row}, column {col}")
+  norm = np.linalg.norm(clip.root_quat, axis=-1)
+  off = np.abs(norm - 1.0) > 1e-3
+  if off.any():
+    row = int(np.argmax(off))
+    raise ClipError(
+      f"{where}: root quaternion at frame {row} has norm {norm[row]:.4f}, not 1"
+    )
+  lo, hi = joint_limits[:, 0], joint_limits[:, 1]
+  excess = np.maximum(clip.joint_pos - hi, lo - clip.joint_pos)
+  if (excess > 0.5).any():
+    row, col = np.unravel_index(np.argmax(excess), excess.shape)
+    raise ClipError(
+      f"{where}: joint {robot.joint_names[col]!r} = {clip.joint_pos[row, col]:.2f} "
+      f"at frame {row} is far outside its limits [{lo[col]:.2f}, {hi[col]:.2f}] rad "
+      "(degrees read as radians?)"
+    )
+
+
+def require_length(clip: Clip, frames: int) -> None:
+  """Clips shorter than history + horizon yield no training window."""
+  if clip.num_frames < frames:
+    raise ClipError(
+      f"{clip.source or clip.name}: {clip.num_frames} frames at {clip.fps:g} Hz, "
+      f"shorter than the {frames} frames (history + horizon) a window needs"
+    )

@@ -1,0 +1,41 @@
+"""The last steps every loader shares: check at the source rate, then resample.
+
+Checks run before resampling because slerp renormalises quaternions and
+interpolation blurs frame indices; at the source rate a bad quaternion is still
+visible and its frame number is the file's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import lru_cache
+
+import numpy as np
+
+from mjlab_psm.motion.clip import Clip, ClipError, validate_clip
+from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.resample import resample
+from mjlab_psm.robots import RobotSpec
+
+CONTROL_FPS = 50.0
+"""mjlab's env step rate (decimation 4 x 5 ms): every clip is stored at this rate."""
+
+
+@lru_cache(maxsize=None)
+def kinematics_for(robot: RobotSpec) -> RobotKinematics:
+  """One compiled model per robot: building it costs ~0.1 s per call otherwise."""
+  return RobotKinematics(robot)
+
+
+def check(clip: Clip, robot: RobotSpec) -> None:
+  """`validate_clip` with the robot's own joint limits."""
+  validate_clip(clip, robot, kinematics_for(robot).joint_limits)
+
+
+def finish(clip: Clip, robot: RobotSpec) -> Clip:
+  """Validated, unit-quaternion clip at `CONTROL_FPS`."""
+  if clip.num_frames < 2:
+    raise ClipError(f"{clip.source or clip.name}: {clip.num_frames} frame(s), need 2+")
+  check(clip, robot)
+  quat = clip.root_quat / np.linalg.norm(clip.root_quat, axis=-1, keepdims=True)
+  return resample(replace(clip, root_quat=quat), CONTROL_FPS)

@@ -1,0 +1,52 @@
+"""One entry point for every motion format, chosen by extension and contents."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from mjlab_psm.motion.bones_seed import load_bones_seed_csv
+from mjlab_psm.motion.clip import Clip, ClipError
+from mjlab_psm.motion.lafan import load_lafan1_csv
+from mjlab_psm.motion.npz import load_tracking_npz
+from mjlab_psm.robots import G1, RobotSpec
+
+SUFFIXES = (".csv", ".npz")
+
+
+def load_clip(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
+  """`.npz`: tracking npz; `.csv` with a header: BONES-SEED; without: LAFAN1."""
+  path = Path(path)
+  suffix = path.suffix.lower()
+  if suffix == ".npz":
+    return load_tracking_npz(path, robot)
+  if suffix == ".csv":
+    if _has_header(path):
+      return load_bones_seed_csv(path, robot)
+    return load_lafan1_csv(path, robot)
+  raise ClipError(f"{path}: unknown motion format {suffix!r}, expected {SUFFIXES}")
+
+
+def load_clips(directory: str | os.PathLike, robot: RobotSpec = G1) -> list[Clip]:
+  """Every `.csv`/`.npz` under `directory` (recursively), in sorted path order."""
+  directory = Path(directory)
+  if not directory.is_dir():
+    raise ClipError(f"{directory}: not a directory")
+  paths = sorted(
+    p for p in directory.rglob("*") if p.is_file() and p.suffix.lower() in SUFFIXES
+  )
+  if not paths:
+    raise ClipError(f"{directory}: no motion files ({', '.join(SUFFIXES)}) found")
+  return [load_clip(p, robot) for p in paths]
+
+
+def _has_header(path: Path) -> bool:
+  """A header's first cell is a name; a data row's is a number."""
+  with open(path, encoding="utf-8-sig", errors="replace") as f:
+    first = next((line for line in f if line.strip()), "")
+  cell = first.split(",")[0].strip()
+  try:
+    float(cell)
+  except ValueError:
+    return bool(cell)
+  return False

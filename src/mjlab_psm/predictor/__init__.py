@@ -1,0 +1,47 @@
+"""Standalone PSM motion predictor: lower-body history + command -> upper-body future.
+
+Depends on torch and numpy only (never on mjlab), so it can be trained and
+checked on any machine and loaded by the RL side as one TorchScript file.
+"""
+
+from mjlab_psm.predictor.dataset import (
+  DESCRIPTOR_UNITS,
+  GAIT_DESCRIPTORS,
+  MirrorTable,
+  PredictorDataset,
+  default_val_clips,
+  load_dataset,
+  split_by_clip,
+)
+from mjlab_psm.predictor.evaluate import evaluate_predictor, format_table
+from mjlab_psm.predictor.export import export_predictor, predictor_metadata
+from mjlab_psm.predictor.loading import (
+  LoadedPredictor,
+  PredictorFileError,
+  load_predictor,
+)
+from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
+from mjlab_psm.predictor.train import TrainConfig, Trainer, TrainResult, train
+
+__all__ = [
+  "DESCRIPTOR_UNITS",
+  "GAIT_DESCRIPTORS",
+  "LoadedPredictor",
+  "MirrorTable",
+  "MotionPredictor",
+  "PredictorConfig",
+  "PredictorDataset",
+  "PredictorFileError",
+  "TrainConfig",
+  "TrainResult",
+  "Trainer",
+  "default_val_clips",
+  "evaluate_predictor",
+  "export_predictor",
+  "format_table",
+  "load_dataset",
+  "load_predictor",
+  "predictor_metadata",
+  "split_by_clip",
+  "train",
+]

@@ -1,0 +1,97 @@
+"""Markdown model card written next to an exported predictor.
+
+People choose and audit predictors from the card, so it restates what the
+metadata records: data, schedule, validation metrics, date and code version.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from mjlab_psm.predictor.dataset import DESCRIPTOR_UNITS
+
+
+def model_card(metadata: Mapping[str, Any]) -> str:
+  training = metadata.get("training", {})
+  data = training.get("data", {})
+  cfg = training.get("config", {})
+  metrics = training.get("metrics")
+  lines = [
+    f"# PSM motion predictor ({metadata['robot']})",
+    "",
+    f"- created: {metadata.get('created', '?')}",
+    f"- code version: mjlab_psm {metadata['code_version']}, "
+    f"file format {metadata['format_version']}",
+    f"- features: {metadata['feature_version']}, {metadata['fps']:g} Hz, "
+    f"history {metadata['history_len']} steps, horizon {metadata['horizon']} steps",
+    "",
+    "## Data",
+    "",
+    f"- source: {data.get('source', '?')}",
+    f"- training clips ({len(data.get('train_clips', []))}): "
+    f"{', '.join(data.get('train_clips', [])) or '-'}",
+    f"- held-out clips: {', '.join(data.get('val_clips', [])) or 'none'}",
+    f"- windows: {data.get('train_windows', '?')} train, "
+    f"{data.get('val_windows', 0)} held out",
+    f"- minutes: {data.get('train_minutes', 0):.1f} train, "
+    f"{data.get('val_minutes', 0):.1f} held out",
+    "",
+    "## Schedule",
+    "",
+    f"- updates: {training.get('final_step', '?')} (configured {cfg.get('updates', '?')}), "
+    f"batch {cfg.get('batch_size', '?')}, Adam lr {cfg.get('lr', '?')}, "
+    f"weight decay {cfg.get('weight_decay', '?')}, grad clip {cfg.get('grad_clip', '?')}",
+    f"- lambda_body {cfg.get('lambda_body', '?')}, lambda_sym {cfg.get('lambda_sym_max', '?')} "
+    f"(ramped over {cfg.get('sym_ramp_updates', '?')} updates), "
+    f"input noise {cfg.get('input_noise_std', '?')}",
+    f"- smoothness weights: waist {cfg.get('smooth_waist', '?')}, "
+    f"foot {cfg.get('smooth_foot', '?')}, duty {cfg.get('smooth_duty', '?')}; "
+    f"seed {cfg.get('seed', '?')}",
+    "",
+  ]
+  lines += _metrics(metrics, training.get("metrics_split", "?"))
+  return "\n".join(lines) + "\n"
+
+
+def write_model_card(path: str | Path, metadata: Mapping[str, Any]) -> Path:
+  path = Path(path)
+  path.write_text(model_card(metadata))
+  return path
+
+
+def _metrics(m: Mapping[str, Any] | None, split: str) -> list[str]:
+  if not m:
+    return ["## Metrics", "", "not recorded"]
+  base = m["baselines"]
+  linear = base.get("linear")
+  lines = [
+    f"## Metrics ({split} split, {m['windows']} windows)",
+    "",
+    "| | predictor | mean pose | linear |",
+    "|---|---|---|---|",
+    f"| upper-body RMSE (rad) | {m['upper_body_rmse']['predictor']:.4f} "
+    f"| {base['mean_pose']['upper_body_rmse']:.4f} "
+    f"| {_num(linear and linear['upper_body_rmse'])} |",
+  ]
+  for name, err in m["gait_error"].items():
+    lines.append(
+      f"| {name} ({DESCRIPTOR_UNITS.get(name, '?')}) | {err:.4f} "
+      f"| {base['mean_pose']['gait_error'][name]:.4f} "
+      f"| {_num(linear and linear['gait_error'][name])} |"
+    )
+  lines += [
+    "",
+    f"Symmetry error (mean L2 of f(mirror x) - mirror f(x), raw units): "
+    f"{m['symmetry_error']:.4f}",
+    "",
+    "| upper-body joint | RMSE (rad) |",
+    "|---|---|",
+  ]
+  lines += [f"| {n} | {e:.4f} |" for n, e in m["upper_body_rmse"]["per_joint"].items()]
+  return lines
+
+
+def _num(x: float | None) -> str:
+  return "-" if x is None else f"{x:.4f}"

@@ -1,0 +1,130 @@
+"""The motion predictor network: lower-body history + command -> upper-body future."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+_STAT_NAMES = (
+  "history_mean",
+  "history_std",
+  "command_mean",
+  "command_std",
+  "target_mean",
+  "target_std",
+)
+
+
+@dataclass(frozen=True)
+class PredictorConfig:
+  history_len: int = 25
+  horizon: int = 10
+  gru_input_dim: int = 14
+  """History channels 0..13 (joints, feet) go through the GRU."""
+  velocity_dim: int = 3
+  """Trailing history channels (root vx, vy, wz), summarised by mean and latest."""
+  command_dim: int = 18
+  target_dim: int = 25
+  gru_hidden: int = 128
+  mlp_hidden: tuple[int, ...] = (256, 256)
+  gru_layers: int = 1
+
+  @property
+  def history_dim(self) -> int:
+    return self.gru_input_dim + self.velocity_dim
+
+
+class MotionPredictor(nn.Module):
+  """GRU over the history, MLP head over [embedding, velocity summary, command].
+
+  `forward` takes raw history (B, history_len, 17) and command (B, 18) and
+  returns raw targets (B, horizon, 25); normalisation stats are buffers, so the
+  exported file is self-contained. Training works on `forward_normalized`.
+
+  The GRU runs through `torch.gru` on an explicit parameter list, not through
+  `nn.GRU`: a scripted `nn.GRU` keeps a stale list of its weights, so a loaded
+  module moved with `.to(device)` would still compute with the old tensors.
+  """
+
+  def __init__(
+    self,
+    cfg: PredictorConfig = PredictorConfig(),
+    normalization: Mapping[str, np.ndarray | Tensor] | None = None,
+  ):
+    super().__init__()
+    self.history_len = cfg.history_len
+    self.horizon = cfg.horizon
+    self.gru_input_dim = cfg.gru_input_dim
+    self.history_dim = cfg.history_dim
+    self.command_dim = cfg.command_dim
+    self.target_dim = cfg.target_dim
+    self.gru_hidden = cfg.gru_hidden
+    self.gru_layers = cfg.gru_layers
+    gru = nn.GRU(cfg.gru_input_dim, cfg.gru_hidden, cfg.gru_layers, batch_first=True)
+    self.gru_weights = nn.ParameterList(
+      [getattr(gru, name) for name in gru._flat_weights_names]
+    )
+    layers: list[nn.Module] = []
+    width = cfg.gru_hidden + 2 * cfg.velocity_dim + cfg.command_dim
+    for hidden in cfg.mlp_hidden:
+      layers += [nn.Linear(width, hidden), nn.ELU()]
+      width = hidden
+    layers.append(nn.Linear(width, cfg.horizon * cfg.target_dim))
+    self.head = nn.Sequential(*layers)
+    sizes = {
+      "history": cfg.history_dim,
+      "command": cfg.command_dim,
+      "target": cfg.target_dim,
+    }
+    norm = normalization or {}
+    for name in _STAT_NAMES:
+      group, kind = name.split("_")
+      default = (
+        torch.zeros(sizes[group]) if kind == "mean" else torch.ones(sizes[group])
+      )
+      value = torch.as_tensor(norm.get(name, default), dtype=torch.float32)
+      if value.shape != (sizes[group],):
+        raise ValueError(f"{name} must have shape ({sizes[group]},), got {value.shape}")
+      self.register_buffer(name, value.clone())
+
+  def normalize_inputs(self, history: Tensor, command: Tensor) -> tuple[Tensor, Tensor]:
+    return (
+      (history - self.history_mean) / self.history_std,
+      (command - self.command_mean) / self.command_std,
+    )
+
+  def normalize_target(self, target: Tensor) -> Tensor:
+    return (target - self.target_mean) / self.target_std
+
+  def forward_normalized(self, history: Tensor, command: Tensor) -> Tensor:
+    """Normalised history and command -> normalised targets (B, horizon, target_dim)."""
+    weights = [w for w in self.gru_weights]
+    h0 = torch.zeros(
+      self.gru_layers,
+      history.shape[0],
+      self.gru_hidden,
+      dtype=history.dtype,
+      device=history.device,
+    )
+    gru_in = history[..., : self.gru_input_dim]
+    _, h = torch.gru(
+      gru_in, h0, weights, True, self.gru_layers, 0.0, False, False, True
+    )
+    vel = history[..., self.gru_input_dim :]
+    features = torch.cat([h[-1], vel.mean(dim=1), vel[:, -1], command], dim=-1)
+    return self.head(features).view(-1, self.horizon, self.target_dim)
+
+  def forward(self, history: Tensor, command: Tensor) -> Tensor:
+    """Raw history (B, history_len, history_dim), raw command (B, command_dim)."""
+    if history.dim() != 3 or history.shape[1] != self.history_len:
+      raise ValueError("history must be (batch, history_len, history_dim)")
+    if history.shape[2] != self.history_dim:
+      raise ValueError("history has the wrong number of channels")
+    if command.dim() != 2 or command.shape[1] != self.command_dim:
+      raise ValueError("command must be (batch, command_dim)")
+    h, c = self.normalize_inputs(history, command)
+    return self.forward_normalized(h, c) * self.target_std + self.target_mean

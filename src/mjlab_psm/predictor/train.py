@@ -1,0 +1,317 @@
+"""Train the motion predictor, with checkpoints, TensorBoard logs and export.
+
+Runs are reproducible: the model is initialised from `seed` and every random
+draw (batch indices, input noise) comes from one generator whose state is
+checkpointed, so on CPU a resumed run matches an uninterrupted one exactly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from tqdm import tqdm
+
+from mjlab_psm.predictor.card import write_model_card
+from mjlab_psm.predictor.dataset import (
+  VELOCITY_DIM,
+  PredictorDataset,
+  default_val_clips,
+  load_dataset,
+  split_by_clip,
+)
+from mjlab_psm.predictor.evaluate import evaluate_predictor
+from mjlab_psm.predictor.export import export_predictor, predictor_metadata
+from mjlab_psm.predictor.loading import LoadedPredictor
+from mjlab_psm.predictor.losses import LossWeights, PredictorLoss
+from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
+
+CHECKPOINT_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+  updates: int = 45_000
+  """The paper's schedule."""
+  batch_size: int = 512
+  lr: float = 1e-3
+  weight_decay: float = 1e-5
+  grad_clip: float = 1.0
+  lambda_body: float = 1.0
+  """Weight of the gait-descriptor error relative to the upper-body error."""
+  lambda_sym_max: float = 0.1
+  """Symmetry-loss weight after the ramp; 0 is the no-symmetry ablation."""
+  sym_ramp_updates: int = 2500
+  """lambda_sym grows linearly from 0 to lambda_sym_max over these updates."""
+  input_noise_std: float = 0.01
+  """Gaussian noise on normalised history and command during training."""
+  smooth_waist: float = 1e-2
+  smooth_foot: float = 1e-2
+  smooth_duty: float = 1e-2
+  seed: int = 0
+  device: str = "cpu"
+  val_clips: tuple[str, ...] | None = None
+  """Held-out clip names; None holds out the last clip in sorted order."""
+  eval_every: int = 1000
+  checkpoint_every: int = 5000
+  log_every: int = 50
+  log_dir: str | None = None
+  """TensorBoard directory; None means `<out_dir>/tensorboard`."""
+
+  def lambda_sym(self, step: int) -> float:
+    if self.sym_ramp_updates <= 0:
+      return self.lambda_sym_max
+    return self.lambda_sym_max * min(1.0, step / self.sym_ramp_updates)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+  out_dir: Path
+  predictor_path: Path
+  model_card_path: Path
+  checkpoint_path: Path
+  step: int
+  val_clips: tuple[str, ...]
+  metrics: dict[str, Any]
+  """`evaluate_predictor` on the held-out clips (training clips if none)."""
+
+
+class Trainer:
+  """Model, optimiser, random generator and step: the state a checkpoint holds."""
+
+  def __init__(
+    self, ds: PredictorDataset, cfg: TrainConfig, model_cfg: PredictorConfig
+  ):
+    self.cfg = cfg
+    self.model_cfg = model_cfg
+    self.device = torch.device(cfg.device)
+    with torch.random.fork_rng(devices=[]):
+      torch.manual_seed(cfg.seed)
+      model = MotionPredictor(model_cfg, ds.normalization())
+    self.model = model.to(self.device)
+    self.optimizer = torch.optim.Adam(
+      self.model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay
+    )
+    self.generator = torch.Generator(device=self.device)
+    self.generator.manual_seed(cfg.seed)
+    self.step = 0
+    weights = LossWeights(
+      cfg.lambda_body, cfg.smooth_waist, cfg.smooth_foot, cfg.smooth_duty
+    )
+    self.loss = PredictorLoss(ds, weights, self.device)
+    with torch.no_grad():
+      self.history, self.command = self.model.normalize_inputs(
+        torch.as_tensor(ds.history, device=self.device),
+        torch.as_tensor(ds.command, device=self.device),
+      )
+      self.target = self.model.normalize_target(
+        torch.as_tensor(ds.target, device=self.device)
+      )
+    if len(self.history) == 0:
+      raise ValueError(f"{ds.source}: no training windows")
+
+  def update(self) -> dict[str, torch.Tensor]:
+    """One optimiser step; returns detached loss terms (no host sync)."""
+    cfg, gen = self.cfg, self.generator
+    idx = torch.randint(
+      len(self.history), (cfg.batch_size,), generator=gen, device=self.device
+    )
+    history, command, target = self.history[idx], self.command[idx], self.target[idx]
+    if cfg.input_noise_std > 0:
+      history = history + cfg.input_noise_std * torch.randn(
+        history.shape, generator=gen, device=self.device
+      )
+      command = command + cfg.input_noise_std * torch.randn(
+        command.shape, generator=gen, device=self.device
+      )
+    lambda_sym = cfg.lambda_sym(self.step)
+    terms = self.loss(self.model, history, command, target, lambda_sym)
+    self.optimizer.zero_grad(set_to_none=True)
+    terms["total"].backward()
+    grad_norm = torch.nn.utils.clip_grad_norm_(self.model.parameters(), cfg.grad_clip)
+    self.optimizer.step()
+    self.step += 1
+    out = {k: v.detach() for k, v in terms.items()}
+    out["grad_norm"] = grad_norm.detach()
+    out["lambda_sym"] = torch.tensor(lambda_sym)
+    return out
+
+  def state_dict(self, val_clips: tuple[str, ...]) -> dict[str, Any]:
+    return {
+      "format": CHECKPOINT_FORMAT,
+      "step": self.step,
+      "model": self.model.state_dict(),
+      "optimizer": self.optimizer.state_dict(),
+      "generator": self.generator.get_state(),
+      "model_config": asdict(self.model_cfg),
+      "train_config": asdict(self.cfg),
+      "val_clips": list(val_clips),
+    }
+
+  def load_state_dict(self, state: Mapping[str, Any]) -> None:
+    self.model.load_state_dict(state["model"])
+    self.optimizer.load_state_dict(state["optimizer"])
+    self.generator.set_state(state["generator"])
+    self.step = int(state["step"])
+
+
+def train(
+  data: PredictorDataset | Mapping[str, Any] | str | Path,
+  out_dir: str | Path,
+  cfg: TrainConfig = TrainConfig(),
+  *,
+  model_cfg: PredictorConfig | None = None,
+  resume: str | Path | None = None,
+  progress: bool = True,
+) -> TrainResult:
+  """Train on `data` (an .npz path or loaded dataset) and export into `out_dir`.
+
+  Writes `checkpoints/step_XXXXXXX.pt` (every `checkpoint_every` updates and at
+  the end), TensorBoard logs, `predictor.pt` (TorchScript with metadata) and
+  `predictor.md` (model card). With `resume`, continues from that checkpoint's
+  step up to `cfg.updates`, with the checkpoint's model config and split.
+  """
+  ds = load_dataset(data)
+  out = Path(out_dir)
+  out.mkdir(parents=True, exist_ok=True)
+  val_clips = (
+    default_val_clips(ds.present_clips)
+    if cfg.val_clips is None
+    else tuple(cfg.val_clips)
+  )
+  train_ds, val_ds = split_by_clip(ds, val_clips)
+
+  state = None
+  if resume is not None:
+    state = torch.load(resume, map_location=cfg.device, weights_only=True)
+    if state.get("format") != CHECKPOINT_FORMAT:
+      raise ValueError(
+        f"{resume}: not a predictor checkpoint of format {CHECKPOINT_FORMAT}"
+      )
+    if tuple(state["val_clips"]) != val_clips:
+      raise ValueError(
+        f"{resume}: checkpoint held out {state['val_clips']}, this run holds out "
+        f"{list(val_clips)}; resuming would leak held-out clips"
+      )
+    saved = dict(
+      state["model_config"], mlp_hidden=tuple(state["model_config"]["mlp_hidden"])
+    )
+    model_cfg = PredictorConfig(**saved)
+  model_cfg = _model_config(ds, model_cfg)
+
+  trainer = Trainer(train_ds, cfg, model_cfg)
+  if state is not None:
+    trainer.load_state_dict(state)
+  core_meta = predictor_metadata(ds, model_cfg)
+  view = LoadedPredictor(trainer.model, core_meta, trainer.device)
+
+  # Imported here: tensorboard is slow to import and only training needs it.
+  from torch.utils.tensorboard import SummaryWriter
+
+  writer = SummaryWriter(cfg.log_dir or str(out / "tensorboard"))
+  bar = tqdm(
+    total=cfg.updates, initial=trainer.step, disable=not progress, desc="predictor"
+  )
+  sums: dict[str, torch.Tensor] = {}
+  count = 0
+  last_train: dict[str, float] = {}
+  postfix: dict[str, float] = {}
+  checkpoint = None
+  while trainer.step < cfg.updates:
+    for k, v in trainer.update().items():
+      sums[k] = sums.get(k, 0.0) + v
+    count += 1
+    step = trainer.step
+    bar.update(1)
+    last = step == cfg.updates
+    if step % cfg.log_every == 0 or last:
+      last_train = {k: float(v) / count for k, v in sums.items()}
+      for k, v in last_train.items():
+        writer.add_scalar(f"train/{k}", v, step)
+      sums, count = {}, 0
+      postfix.update(loss=last_train["total"], sym=last_train["sym"])
+      bar.set_postfix(postfix, refresh=False)
+    if val_ds is not None and (step % cfg.eval_every == 0 or last):
+      metrics = evaluate_predictor(view, val_ds)
+      _log_metrics(writer, metrics, step)
+      postfix["val_rmse"] = metrics["upper_body_rmse"]["predictor"]
+      bar.set_postfix(postfix, refresh=False)
+    if step % cfg.checkpoint_every == 0 or last:
+      checkpoint = _save_checkpoint(trainer, out, val_clips)
+  bar.close()
+  if checkpoint is None:
+    checkpoint = _save_checkpoint(trainer, out, val_clips)
+
+  eval_ds = val_ds if val_ds is not None else train_ds
+  metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
+  writer.add_scalar(
+    "final/upper_body_rmse", metrics["upper_body_rmse"]["predictor"], trainer.step
+  )
+  writer.close()
+  training = {
+    "config": asdict(cfg),
+    "final_step": trainer.step,
+    "final_train_losses": last_train,
+    "metrics": metrics,
+    "metrics_split": "validation" if val_ds is not None else "train",
+    "data": {
+      "source": ds.source,
+      "train_clips": list(train_ds.present_clips),
+      "val_clips": list(val_clips),
+      "train_windows": train_ds.num_windows,
+      "val_windows": val_ds.num_windows if val_ds is not None else 0,
+      "train_minutes": train_ds.minutes,
+      "val_minutes": val_ds.minutes if val_ds is not None else 0.0,
+    },
+  }
+  metadata = predictor_metadata(ds, model_cfg, training=training)
+  predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
+  card = write_model_card(out / "predictor.md", metadata)
+  return TrainResult(
+    out, predictor_path, card, checkpoint, trainer.step, val_clips, metrics
+  )
+
+
+def _model_config(ds: PredictorDataset, cfg: PredictorConfig | None) -> PredictorConfig:
+  """Default dims from the dataset; a given config must agree with it."""
+  dims = {
+    "history_len": ds.history_len,
+    "horizon": ds.horizon,
+    "gru_input_dim": len(ds.history_names) - VELOCITY_DIM,
+    "velocity_dim": VELOCITY_DIM,
+    "command_dim": len(ds.command_names),
+    "target_dim": len(ds.target_names),
+  }
+  if cfg is None:
+    return dataclasses.replace(PredictorConfig(), **dims)
+  wrong = {k: (getattr(cfg, k), v) for k, v in dims.items() if getattr(cfg, k) != v}
+  if wrong:
+    raise ValueError(
+      f"{ds.source}: model config disagrees with the data (config, data): {wrong}"
+    )
+  return cfg
+
+
+def _save_checkpoint(trainer: Trainer, out: Path, val_clips: tuple[str, ...]) -> Path:
+  path = out / "checkpoints" / f"step_{trainer.step:07d}.pt"
+  path.parent.mkdir(parents=True, exist_ok=True)
+  tmp = path.with_name(path.name + ".tmp")
+  torch.save(trainer.state_dict(val_clips), tmp)
+  tmp.replace(path)
+  return path
+
+
+def _log_metrics(writer: Any, metrics: Mapping[str, Any], step: int) -> None:
+  writer.add_scalar(
+    "val/upper_body_rmse", metrics["upper_body_rmse"]["predictor"], step
+  )
+  writer.add_scalar("val/symmetry_error", metrics["symmetry_error"], step)
+  writer.add_scalar(
+    "val/mean_pose_rmse", metrics["baselines"]["mean_pose"]["upper_body_rmse"], step
+  )
+  for name, err in metrics["gait_error"].items():
+    writer.add_scalar(f"val/gait/{name}", err, step)

@@ -1,0 +1,69 @@
+"""The locomotion MDP shared by G1-Velocity-Vanilla, G1-Velocity-PSM and G1-Tracking.
+
+Starts from mjlab's stock `Mjlab-Velocity-Flat-Unitree-G1` config and changes:
+- actor observes foot contacts too (the stock task gives them to the critic
+  only); no phase clock, no predictor output, so the deployed interface is
+  vanilla RL's;
+- a root-height drift penalty (`root_height`), which the stock task lacks;
+- the stock posture term is split into legs (`pose`) and upper body
+  (`pose_upper`), same stds, weights 12/29 and 17/29 of the stock weight: PSM's
+  curriculum fades `pose_upper` as the upper-body style comes in, instead of
+  letting it pull the arms back to the default pose;
+- `foot_clearance` and `foot_swing_height` are named the generic gait-phase
+  shaping that PSM's curriculum attenuates.
+Kept as stock: velocity tracking, upright, joint limits, action rate,
+slip and soft landing (impacts), self collisions, friction / encoder-bias /
+CoM randomisation and pushes every 1-3 s throughout training.
+"""
+
+from __future__ import annotations
+
+import re
+from copy import deepcopy
+
+from mjlab.envs import ManagerBasedRlEnvCfg
+from mjlab.managers.observation_manager import ObservationTermCfg
+from mjlab.managers.reward_manager import RewardTermCfg
+from mjlab.tasks.velocity import mdp as vel_mdp
+from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
+
+from mjlab_psm.mdp.locomotion import root_height_l2
+from mjlab_psm.robots import G1
+
+UPPER_BODY = "(waist_.*|.*_shoulder_.*|.*_elbow_.*|.*_wrist_.*)"
+LEGS = ".*_(hip|knee|ankle)_.*"
+GAIT_SHAPING_TERMS = ("foot_clearance", "foot_swing_height")
+UPPER_SHAPING_TERMS = ("pose_upper",)
+
+
+def g1_locomotion_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
+  cfg = unitree_g1_flat_env_cfg(play=play)
+
+  cfg.observations["actor"].terms["foot_contact"] = ObservationTermCfg(
+    func=vel_mdp.foot_contact, params={"sensor_name": "feet_ground_contact"}
+  )
+
+  pose = cfg.rewards["pose"]
+  n_up, n_all = len(G1.upper_body_joints), len(G1.joint_names)
+  upper = deepcopy(pose)
+  _restrict_posture(upper, UPPER_BODY, pose.weight * n_up / n_all)
+  _restrict_posture(pose, LEGS, pose.weight * (n_all - n_up) / n_all)
+  cfg.rewards["pose_upper"] = upper
+
+  cfg.rewards["root_height"] = RewardTermCfg(
+    func=root_height_l2, weight=-10.0, params={"target_height": 0.76}
+  )
+  return cfg
+
+
+def _restrict_posture(term: RewardTermCfg, joints: str, weight: float) -> None:
+  """Limit mjlab's posture term to `joints`, keeping only the stds that apply."""
+  names = [n for n in G1.joint_names if re.fullmatch(joints, n)]
+  term.weight = weight
+  term.params["asset_cfg"].joint_names = (joints,)
+  for key in ("std_standing", "std_walking", "std_running"):
+    term.params[key] = {
+      pat: std
+      for pat, std in term.params[key].items()
+      if any(re.fullmatch(pat, n) for n in names)
+    }

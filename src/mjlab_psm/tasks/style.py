@@ -1,0 +1,118 @@
+"""Add PSM's style terms to any mjlab velocity task config, in one call.
+
+    cfg = my_velocity_env_cfg()
+    add_psm_style(cfg)                      # bundled G1 predictor, defaults below
+    add_psm_style(cfg, PsmStyleCfg(upper_weight=2.0, predictor_path="my.pt"))
+
+After that, every hyper-parameter is an ordinary mjlab config entry, so the
+CLI overrides it in mjlab's tyro style, e.g.
+`--env.rewards.style_upper_body.weight 2.0` or
+`--env.commands.psm.predictor-path my.pt`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from mjlab.envs import ManagerBasedRlEnvCfg
+from mjlab.managers.curriculum_manager import CurriculumTermCfg
+from mjlab.managers.observation_manager import ObservationTermCfg
+from mjlab.managers.reward_manager import RewardTermCfg
+from mjlab.tasks.velocity import mdp as vel_mdp
+
+from mjlab_psm.features.gait import GAIT_NAMES
+from mjlab_psm.mdp.curriculum import style_curriculum
+from mjlab_psm.mdp.rewards import style_gait, style_upper_body
+from mjlab_psm.mdp.style_state import StyleStateCfg
+
+STATE = "psm"
+"""Name of the StyleState command term."""
+
+
+@dataclass
+class PsmStyleCfg:
+  predictor_path: str = ""
+  """TorchScript predictor; empty: the bundled one."""
+  twist_command_name: str = "twist"
+  upper_weight: float = 1.5
+  upper_sigma: dict[str, float] = field(
+    default_factory=lambda: {
+      "waist_.*": 0.2,
+      ".*_shoulder_.*": 0.3,
+      ".*_elbow_.*": 0.3,
+      ".*_wrist_.*": 0.4,
+    }
+  )
+  """Per-joint kernel widths (rad) of r_up."""
+  gait_weight: float = 0.25
+  """Weight of each of the 8 gait-descriptor rewards."""
+  gait_sigma: dict[str, float] = field(
+    default_factory=lambda: {
+      "step_length": 0.1,
+      "step_width": 0.05,
+      "left_foot_pitch": 0.25,
+      "right_foot_pitch": 0.25,
+      "left_foot_yaw": 0.2,
+      "right_foot_yaw": 0.2,
+      "root_height": 0.04,
+      "duty_cycle": 0.15,
+    }
+  )
+  """Kernel width of each gait descriptor (m, rad or fraction)."""
+  upper_iters: tuple[float, float] = (300.0, 600.0)
+  """PPO iterations over which the upper-body style ramps in (none before)."""
+  gait_iters: tuple[float, float] = (500.0, 900.0)
+  """PPO iterations over which the gait style ramps in (after the upper body)."""
+  shaping_floor: float = 0.25
+  """Share of the generic shaping weights left once style is fully in."""
+  steps_per_iteration: int = 24
+  """rsl-rl's num_steps_per_env, to convert iterations to env steps."""
+  upper_shaping_terms: tuple[str, ...] = ()
+  gait_shaping_terms: tuple[str, ...] = ()
+  critic_sees_target: bool = True
+  """Give the critic (never the actor) the current style target."""
+
+
+def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -> None:
+  """Add the state, the style rewards and their curriculum to `cfg`, in place."""
+  style = style or PsmStyleCfg()
+  if set(style.gait_sigma) != set(GAIT_NAMES):
+    raise ValueError(f"gait_sigma must give each of {GAIT_NAMES}")
+  cfg.commands[STATE] = StyleStateCfg(
+    predictor_path=style.predictor_path, twist_command_name=style.twist_command_name
+  )
+  cfg.rewards["style_upper_body"] = RewardTermCfg(
+    func=style_upper_body,
+    weight=style.upper_weight,
+    params={"command_name": STATE, "sigma": dict(style.upper_sigma)},
+  )
+  gait_terms = []
+  for name in GAIT_NAMES:
+    term = f"style_{name}"
+    cfg.rewards[term] = RewardTermCfg(
+      func=style_gait,
+      weight=style.gait_weight,
+      params={
+        "command_name": STATE,
+        "descriptor": name,
+        "sigma": style.gait_sigma[name],
+      },
+    )
+    gait_terms.append(term)
+  if style.critic_sees_target:
+    cfg.observations["critic"].terms["style_target"] = ObservationTermCfg(
+      func=vel_mdp.generated_commands, params={"command_name": STATE}
+    )
+  cfg.curriculum["style"] = CurriculumTermCfg(
+    func=style_curriculum,
+    params={
+      "upper_terms": ("style_upper_body",),
+      "gait_terms": tuple(gait_terms),
+      "upper_shaping_terms": style.upper_shaping_terms,
+      "gait_shaping_terms": style.gait_shaping_terms,
+      "upper_iters": style.upper_iters,
+      "gait_iters": style.gait_iters,
+      "shaping_floor": style.shaping_floor,
+      "steps_per_iteration": style.steps_per_iteration,
+    },
+  )

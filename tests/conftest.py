@@ -1,0 +1,31 @@
+"""Shared fixtures. Forces Warp and torch onto the CPU before either starts CUDA."""
+
+import os
+
+os.environ["CUDA_VISIBLE_DEVICES"] = ""
+os.environ.setdefault("MJLAB_WARP_QUIET", "1")
+os.environ.setdefault("MUJOCO_GL", "disable")
+
+from pathlib import Path  # noqa: E402
+
+import pytest  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+HELD_OUT = ("walk1_subject2", "walk3_subject2")
+
+
+def _shared_clips_dir() -> Path | None:
+  env = os.environ.get("MJLAB_PSM_DATA")
+  for cand in (env, REPO.parent / "shared" / "data" / "lafan1_g1_walk"):
+    if cand and Path(cand).is_dir() and any(Path(cand).glob("*.csv")):
+      return Path(cand)
+  return None
+
+
+@pytest.fixture(scope="session")
+def shared_clips_dir() -> Path:
+  """Real LAFAN1-G1 walking clips (../shared or $MJLAB_PSM_DATA)."""
+  path = _shared_clips_dir()
+  if path is None:
+    pytest.skip("no LAFAN1-G1 clips: set MJLAB_PSM_DATA or provide ../shared/data")
+  return path

@@ -1,0 +1,104 @@
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+from mjlab_psm.predictor import PredictorConfig, TrainConfig, load_predictor, train
+
+
+def _weights(result) -> dict[str, torch.Tensor]:
+  state = torch.load(result.checkpoint_path, weights_only=True)
+  return state["model"], state["optimizer"]
+
+
+def _assert_equal_states(a, b) -> None:
+  assert a.keys() == b.keys()
+  for k in a:
+    assert torch.equal(a[k], b[k]), k
+
+
+def test_lambda_sym_ramp():
+  cfg = TrainConfig()
+  assert cfg.lambda_sym(0) == 0.0
+  assert cfg.lambda_sym(1250) == pytest.approx(0.05)
+  assert cfg.lambda_sym(10_000) == pytest.approx(0.1)
+  assert dataclasses.replace(cfg, lambda_sym_max=0.0).lambda_sym(10_000) == 0.0
+
+
+def test_same_seed_same_weights(dataset, tmp_path, short_cfg):
+  a = train(dataset, tmp_path / "a", short_cfg(), progress=False)
+  b = train(dataset, tmp_path / "b", short_cfg(), progress=False)
+  c = train(dataset, tmp_path / "c", short_cfg(seed=1), progress=False)
+  _assert_equal_states(_weights(a)[0], _weights(b)[0])
+  wa, wc = _weights(a)[0], _weights(c)[0]
+  assert any(not torch.equal(wa[k], wc[k]) for k in wa)
+
+
+def test_resume_matches_uninterrupted_run(dataset, tmp_path, short_cfg):
+  straight = train(dataset, tmp_path / "straight", short_cfg(), progress=False)
+  half = train(dataset, tmp_path / "half", short_cfg(updates=10), progress=False)
+  assert half.checkpoint_path.name == "step_0000010.pt"
+  resumed = train(
+    dataset, tmp_path / "resumed", short_cfg(), resume=half.checkpoint_path, progress=False
+  )
+  assert resumed.step == straight.step == 20
+  (w1, o1), (w2, o2) = _weights(straight), _weights(resumed)
+  _assert_equal_states(w1, w2)
+  for s1, s2 in zip(o1["state"].values(), o2["state"].values(), strict=True):
+    _assert_equal_states(s1, s2)
+
+
+def test_resume_refuses_another_split(dataset, tmp_path, short_cfg):
+  half = train(dataset, tmp_path / "half", short_cfg(updates=5), progress=False)
+  with pytest.raises(ValueError, match="leak"):
+    train(
+      dataset,
+      tmp_path / "other",
+      short_cfg(val_clips=("clip_00",)),
+      resume=half.checkpoint_path,
+      progress=False,
+    )
+
+
+def test_model_config_must_fit_data(dataset, tmp_path, short_cfg):
+  with pytest.raises(ValueError, match="horizon"):
+    train(
+      dataset, tmp_path, short_cfg(), model_cfg=PredictorConfig(horizon=5), progress=False
+    )
+
+
+def test_run_writes_artifacts_and_holds_out_a_clip(runs):
+  result = runs["plain"]
+  out = result.out_dir
+  assert (
+    result.predictor_path == out / "predictor.pt" and result.predictor_path.is_file()
+  )
+  assert (out / "predictor.md").is_file()
+  assert sorted(p.name for p in (out / "checkpoints").iterdir()) == [
+    "step_0000100.pt",
+    "step_0000200.pt",
+  ]
+  assert any(
+    p.name.startswith("events.out.tfevents") for p in (out / "tensorboard").iterdir()
+  )
+  data = load_predictor(result.predictor_path).metadata["training"]["data"]
+  assert data["val_clips"] == ["clip_02"] and "clip_02" not in data["train_clips"]
+  assert result.metrics["clips"] == ["clip_02"]
+
+
+def test_training_beats_mean_pose(runs):
+  metrics = runs["plain"].metrics
+  rmse = metrics["upper_body_rmse"]["predictor"]
+  assert rmse < 0.5 * metrics["baselines"]["mean_pose"]["upper_body_rmse"]
+
+
+def test_symmetry_loss_reduces_symmetry_error(runs):
+  plain = runs["plain"].metrics["symmetry_error"]
+  sym = runs["sym"].metrics["symmetry_error"]
+  assert sym < 0.6 * plain, (sym, plain)
+  # ... without giving up accuracy on the held-out clip.
+  assert (
+    runs["sym"].metrics["upper_body_rmse"]["predictor"]
+    < 2 * (runs["plain"].metrics["upper_body_rmse"]["predictor"])
+  )
