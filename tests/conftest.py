@@ -29,3 +29,27 @@ def shared_clips_dir() -> Path:
   if path is None:
     pytest.skip("no LAFAN1-G1 clips: set MJLAB_PSM_DATA or provide ../shared/data")
   return path
+
+
+@pytest.fixture(scope="session")
+def make_env():
+  """Build a registered task's env on Warp's CPU backend (few envs, no pushes)."""
+  from mjlab.envs import ManagerBasedRlEnv
+  from mjlab.tasks.registry import load_env_cfg
+
+  built = []
+
+  def make(task: str, num_envs: int = 2, play: bool = False, edit=None):
+    cfg = load_env_cfg(task, play=play)
+    cfg.scene.num_envs = num_envs
+    cfg.events.pop("push_robot", None)
+    if edit is not None:
+      edit(cfg)
+    env = ManagerBasedRlEnv(cfg, device="cpu")
+    env.reset()
+    built.append(env)
+    return env
+
+  yield make
+  for env in built:
+    env.close()

@@ -66,9 +66,111 @@ def train(args: Train) -> None:
   launch_training(args.task, replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids))
 
 
+def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
+  """An .npz of windows as is, or windows built from a directory of clips."""
+  if source.is_file():
+    return source
+  from mjlab_psm.features.dataset import build_dataset
+  from mjlab_psm.motion import load_clips
+
+  clips = [
+    c
+    for c in load_clips(source)
+    if (not names or c.name in names) and c.name not in exclude
+  ]
+  if names and len(clips) != len(set(names)):
+    found = {c.name for c in clips}
+    raise ValueError(f"{source}: no clip named {sorted(set(names) - found)}")
+  data, summary = build_dataset(clips)
+  print(summary.table())
+  return data
+
+
+@dataclass
+class PredictorTrain:
+  """Train the motion predictor and export it (TorchScript + model card)."""
+
+  data: Path
+  """Windows (.npz from `data build`) or a directory of clips."""
+  out: Path
+  """Output directory: predictor.pt, predictor.md, checkpoints/, tensorboard/."""
+  updates: int = 45_000
+  """Gradient updates (the paper's schedule: 45,000)."""
+  device: str = "cpu"
+  seed: int = 0
+  exclude: tuple[str, ...] = ()
+  """Clip names to leave out when --data is a directory (held-out clips)."""
+  val_clips: tuple[str, ...] = ()
+  """Validation clips (split by clip); default: the last training clip."""
+  no_symmetry: bool = False
+  """Ablation: train without the mirror-symmetry loss."""
+  resume: Path | None = None
+  """Checkpoint to continue from (same data and split)."""
+
+
+def predictor_train(args: PredictorTrain) -> None:
+  from mjlab_psm.predictor import TrainConfig, format_table
+  from mjlab_psm.predictor import train as train_predictor
+
+  cfg = TrainConfig(
+    updates=args.updates,
+    device=args.device,
+    seed=args.seed,
+    val_clips=args.val_clips or None,
+    lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
+  )
+  result = train_predictor(
+    _dataset(args.data, exclude=args.exclude), args.out, cfg, resume=args.resume
+  )
+  print(format_table(result.metrics))
+  print(f"wrote {result.predictor_path} and {result.model_card_path}")
+
+
+@dataclass
+class PredictorEval:
+  """Evaluate a predictor on clips against mean-pose and linear baselines."""
+
+  clips: Path
+  """Directory of clips (or an .npz of windows) to evaluate on."""
+  names: tuple[str, ...] = ()
+  """Only these clips of --clips (default: all)."""
+  predictor: Path | None = None
+  """TorchScript predictor; default: the bundled one."""
+  train_data: Path | None = None
+  """Where the linear baseline is fitted: windows .npz or clips directory;
+  default: the predictor's training clips, looked up beside --clips."""
+  json: Path | None = None
+  """Write the results here as JSON."""
+
+
+def predictor_eval(args: PredictorEval) -> None:
+  import json
+
+  from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+  from mjlab_psm.predictor import evaluate_predictor, format_table, load_predictor
+
+  loaded = load_predictor(args.predictor or bundled_predictor_path())
+  train_source = args.train_data
+  train_names: tuple[str, ...] = ()
+  if train_source is None and args.clips.is_dir():
+    train_source = args.clips
+    train_names = tuple(loaded.metadata["training"]["data"]["train_clips"])
+  train_data = _dataset(train_source, names=train_names) if train_source else None
+  results = evaluate_predictor(
+    loaded, _dataset(args.clips, names=args.names), train_data=train_data
+  )
+  print(format_table(results))
+  if args.json:
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(results, indent=2))
+    print(f"wrote {args.json}")
+
+
 COMMANDS: dict[str, tuple[type, Callable]] = {
   "train": (Train, train),
   "data build": (DataBuild, data_build),
+  "predictor train": (PredictorTrain, predictor_train),
+  "predictor eval": (PredictorEval, predictor_eval),
 }
 
 

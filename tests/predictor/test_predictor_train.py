@@ -4,6 +4,7 @@ import dataclasses
 
 import pytest
 import torch
+
 from mjlab_psm.predictor import PredictorConfig, TrainConfig, load_predictor, train
 
 
@@ -40,7 +41,11 @@ def test_resume_matches_uninterrupted_run(dataset, tmp_path, short_cfg):
   half = train(dataset, tmp_path / "half", short_cfg(updates=10), progress=False)
   assert half.checkpoint_path.name == "step_0000010.pt"
   resumed = train(
-    dataset, tmp_path / "resumed", short_cfg(), resume=half.checkpoint_path, progress=False
+    dataset,
+    tmp_path / "resumed",
+    short_cfg(),
+    resume=half.checkpoint_path,
+    progress=False,
   )
   assert resumed.step == straight.step == 20
   (w1, o1), (w2, o2) = _weights(straight), _weights(resumed)
@@ -64,7 +69,11 @@ def test_resume_refuses_another_split(dataset, tmp_path, short_cfg):
 def test_model_config_must_fit_data(dataset, tmp_path, short_cfg):
   with pytest.raises(ValueError, match="horizon"):
     train(
-      dataset, tmp_path, short_cfg(), model_cfg=PredictorConfig(horizon=5), progress=False
+      dataset,
+      tmp_path,
+      short_cfg(),
+      model_cfg=PredictorConfig(horizon=5),
+      progress=False,
     )
 
 

@@ -16,7 +16,9 @@ Descriptors per control step t (8 numbers, `GAIT_NAMES`):
 - duty_cycle (fraction): share of the trailing `window` steps (t included)
   in double support, both feet in contact; fewer steps at a clip's start.
 Contact: sole site below `height` (m) and moving slower than `speed` (m/s)
-horizontally, speed by a backward difference at the control rate.
+horizontally, speed by a backward difference at the control rate (0 at the
+first step of a sequence, where no earlier step exists: the same online,
+right after a reset, as offline, at a clip's first frame).
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ def foot_contact(
   """Contact flags (..., T, 2) from sole positions (..., T, 2, 3)."""
   step = foot_pos_w[..., 1:, :, :2] - foot_pos_w[..., :-1, :, :2]
   speed = torch.linalg.norm(step, dim=-1) * fps
-  speed = torch.cat([speed[..., :1, :], speed], dim=-2)
+  speed = torch.cat([torch.zeros_like(speed[..., :1, :]), speed], dim=-2)
   return (foot_pos_w[..., 2] < rule.height) & (speed < rule.speed)
 
 

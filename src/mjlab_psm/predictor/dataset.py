@@ -7,10 +7,10 @@ of as a shape error deep inside training.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -196,7 +196,7 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
   if missing:
     raise ValueError(f"{source}: missing keys {missing}")
 
-  def fail(msg: str) -> None:
+  def fail(msg: str) -> NoReturn:
     raise ValueError(f"{source}: {msg}")
 
   history = np.asarray(a["history"], dtype=np.float32)
@@ -262,7 +262,9 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
   )
 
 
-def _mirror(a: Mapping[str, Any], group: str, dim: int, fail: Any) -> MirrorTable:
+def _mirror(
+  a: Mapping[str, Any], group: str, dim: int, fail: Callable[[str], NoReturn]
+) -> MirrorTable:
   perm = np.asarray(a[f"{group}_mirror_perm"], dtype=np.int64).reshape(-1)
   sign = np.asarray(a[f"{group}_mirror_sign"], dtype=np.float32).reshape(-1)
   if perm.shape != (dim,) or sign.shape != (dim,):

@@ -8,6 +8,7 @@ checkpointed, so on CPU a resumed run matches an uninterrupted one exactly.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -147,6 +148,7 @@ class Trainer:
       "model": self.model.state_dict(),
       "optimizer": self.optimizer.state_dict(),
       "generator": self.generator.get_state(),
+      "generator_device": self.device.type,
       "model_config": asdict(self.model_cfg),
       "train_config": asdict(self.cfg),
       "val_clips": list(val_clips),
@@ -155,8 +157,18 @@ class Trainer:
   def load_state_dict(self, state: Mapping[str, Any]) -> None:
     self.model.load_state_dict(state["model"])
     self.optimizer.load_state_dict(state["optimizer"])
-    self.generator.set_state(state["generator"])
     self.step = int(state["step"])
+    if state["generator_device"] == self.device.type:
+      self.generator.set_state(state["generator"])
+    else:
+      # CPU and CUDA generator states are not interchangeable; the run goes on
+      # reproducibly, but no longer matches an uninterrupted one.
+      warnings.warn(
+        f"resuming a {state['generator_device']} run on {self.device.type}: "
+        "batch sampling is reseeded",
+        stacklevel=2,
+      )
+      self.generator.manual_seed(self.cfg.seed + self.step)
 
 
 def train(
@@ -201,18 +213,58 @@ def train(
       state["model_config"], mlp_hidden=tuple(state["model_config"]["mlp_hidden"])
     )
     model_cfg = PredictorConfig(**saved)
-  model_cfg = _model_config(ds, model_cfg)
+  model_cfg = model_config_for(ds, model_cfg)
 
   trainer = Trainer(train_ds, cfg, model_cfg)
   if state is not None:
     trainer.load_state_dict(state)
-  core_meta = predictor_metadata(ds, model_cfg)
-  view = LoadedPredictor(trainer.model, core_meta, trainer.device)
+  view = LoadedPredictor(
+    trainer.model, predictor_metadata(ds, model_cfg), trainer.device
+  )
 
   # Imported here: tensorboard is slow to import and only training needs it.
   from torch.utils.tensorboard import SummaryWriter
 
   writer = SummaryWriter(cfg.log_dir or str(out / "tensorboard"))
+  last_train = _run(trainer, writer, view, val_ds, out, val_clips, progress)
+  checkpoint = _checkpoint_path(out, trainer.step)
+  if not checkpoint.is_file():  # resumed at or past the end: nothing ran
+    _save_checkpoint(trainer, out, val_clips)
+
+  eval_ds = val_ds if val_ds is not None else train_ds
+  metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
+  writer.add_scalar(
+    "final/upper_body_rmse", metrics["upper_body_rmse"]["predictor"], trainer.step
+  )
+  writer.close()
+  training = {
+    "config": asdict(cfg),
+    "final_step": trainer.step,
+    "final_train_losses": last_train,
+    "metrics": metrics,
+    "metrics_split": "validation" if val_ds is not None else "train",
+    "data": _data_summary(ds, train_ds, val_ds),
+  }
+  metadata = predictor_metadata(ds, model_cfg, training=training)
+  predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
+  card = write_model_card(out / "predictor.md", metadata)
+  return TrainResult(
+    out, predictor_path, card, checkpoint, trainer.step, val_clips, metrics
+  )
+
+
+def _run(
+  trainer: Trainer,
+  writer: Any,
+  view: LoadedPredictor,
+  val_ds: PredictorDataset | None,
+  out: Path,
+  val_clips: tuple[str, ...],
+  progress: bool,
+) -> dict[str, float]:
+  """The update loop with logging, evaluation and checkpoints; returns the last
+  logged training losses. Losses stay on the device between logs (no sync)."""
+  cfg = trainer.cfg
   bar = tqdm(
     total=cfg.updates, initial=trainer.step, disable=not progress, desc="predictor"
   )
@@ -220,10 +272,9 @@ def train(
   count = 0
   last_train: dict[str, float] = {}
   postfix: dict[str, float] = {}
-  checkpoint = None
   while trainer.step < cfg.updates:
     for k, v in trainer.update().items():
-      sums[k] = sums.get(k, 0.0) + v
+      sums[k] = sums[k] + v if k in sums else v
     count += 1
     step = trainer.step
     bar.update(1)
@@ -241,42 +292,28 @@ def train(
       postfix["val_rmse"] = metrics["upper_body_rmse"]["predictor"]
       bar.set_postfix(postfix, refresh=False)
     if step % cfg.checkpoint_every == 0 or last:
-      checkpoint = _save_checkpoint(trainer, out, val_clips)
+      _save_checkpoint(trainer, out, val_clips)
   bar.close()
-  if checkpoint is None:
-    checkpoint = _save_checkpoint(trainer, out, val_clips)
+  return last_train
 
-  eval_ds = val_ds if val_ds is not None else train_ds
-  metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
-  writer.add_scalar(
-    "final/upper_body_rmse", metrics["upper_body_rmse"]["predictor"], trainer.step
-  )
-  writer.close()
-  training = {
-    "config": asdict(cfg),
-    "final_step": trainer.step,
-    "final_train_losses": last_train,
-    "metrics": metrics,
-    "metrics_split": "validation" if val_ds is not None else "train",
-    "data": {
-      "source": ds.source,
-      "train_clips": list(train_ds.present_clips),
-      "val_clips": list(val_clips),
-      "train_windows": train_ds.num_windows,
-      "val_windows": val_ds.num_windows if val_ds is not None else 0,
-      "train_minutes": train_ds.minutes,
-      "val_minutes": val_ds.minutes if val_ds is not None else 0.0,
-    },
+
+def _data_summary(
+  ds: PredictorDataset, train_ds: PredictorDataset, val_ds: PredictorDataset | None
+) -> dict[str, Any]:
+  return {
+    "source": ds.source,
+    "train_clips": list(train_ds.present_clips),
+    "val_clips": list(val_ds.present_clips) if val_ds is not None else [],
+    "train_windows": train_ds.num_windows,
+    "val_windows": val_ds.num_windows if val_ds is not None else 0,
+    "train_minutes": train_ds.minutes,
+    "val_minutes": val_ds.minutes if val_ds is not None else 0.0,
   }
-  metadata = predictor_metadata(ds, model_cfg, training=training)
-  predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
-  card = write_model_card(out / "predictor.md", metadata)
-  return TrainResult(
-    out, predictor_path, card, checkpoint, trainer.step, val_clips, metrics
-  )
 
 
-def _model_config(ds: PredictorDataset, cfg: PredictorConfig | None) -> PredictorConfig:
+def model_config_for(
+  ds: PredictorDataset, cfg: PredictorConfig | None
+) -> PredictorConfig:
   """Default dims from the dataset; a given config must agree with it."""
   dims = {
     "history_len": ds.history_len,
@@ -296,8 +333,12 @@ def _model_config(ds: PredictorDataset, cfg: PredictorConfig | None) -> Predicto
   return cfg
 
 
+def _checkpoint_path(out: Path, step: int) -> Path:
+  return out / "checkpoints" / f"step_{step:07d}.pt"
+
+
 def _save_checkpoint(trainer: Trainer, out: Path, val_clips: tuple[str, ...]) -> Path:
-  path = out / "checkpoints" / f"step_{trainer.step:07d}.pt"
+  path = _checkpoint_path(out, trainer.step)
   path.parent.mkdir(parents=True, exist_ok=True)
   tmp = path.with_name(path.name + ".tmp")
   torch.save(trainer.state_dict(val_clips), tmp)

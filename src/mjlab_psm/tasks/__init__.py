@@ -9,6 +9,8 @@ from mjlab.tasks.registry import register_mjlab_task
 from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
 from mjlab_psm.tasks.rl_cfg import g1_ppo_runner_cfg
+from mjlab_psm.tasks.runner import PsmOnPolicyRunner
+from mjlab_psm.tasks.tracking import TrackingOnPolicyRunner, g1_tracking_env_cfg
 from mjlab_psm.tasks.velocity import g1_psm_env_cfg, g1_vanilla_env_cfg
 
 register_mjlab_task(
@@ -16,7 +18,7 @@ register_mjlab_task(
   env_cfg=g1_psm_env_cfg(),
   play_env_cfg=g1_psm_env_cfg(play=True),
   rl_cfg=g1_ppo_runner_cfg("g1_velocity_psm"),
-  runner_cls=VelocityOnPolicyRunner,
+  runner_cls=PsmOnPolicyRunner,
 )
 
 register_mjlab_task(
@@ -25,4 +27,12 @@ register_mjlab_task(
   play_env_cfg=g1_vanilla_env_cfg(play=True),
   rl_cfg=g1_ppo_runner_cfg("g1_velocity_vanilla"),
   runner_cls=VelocityOnPolicyRunner,
+)
+
+register_mjlab_task(
+  task_id="G1-Tracking",
+  env_cfg=g1_tracking_env_cfg(),
+  play_env_cfg=g1_tracking_env_cfg(play=True),
+  rl_cfg=g1_ppo_runner_cfg("g1_tracking"),
+  runner_cls=TrackingOnPolicyRunner,
 )

@@ -1,0 +1,74 @@
+"""PSM vs Vanilla: wall-clock time per PPO iteration, measured side by side.
+
+Both tasks are built in one process on the same device; iterations alternate
+between them (V, P, V, P, ...) after a warm-up, so drift affects both alike.
+Prints per-iteration medians and the PSM/Vanilla ratio (paper: ~1.10;
+target here: <= 1.03 at 4096 envs on one GPU).
+
+    python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
+    CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+from dataclasses import asdict
+
+
+def build(task: str, num_envs: int, device: str, log_dir: str):
+  from mjlab.envs import ManagerBasedRlEnv
+  from mjlab.rl import RslRlVecEnvWrapper
+  from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
+
+  env_cfg = load_env_cfg(task)
+  env_cfg.scene.num_envs = num_envs
+  agent_cfg = load_rl_cfg(task)
+  env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
+  runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)
+  return runner
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("--num-envs", type=int, default=4096)
+  ap.add_argument("--device", default="cuda")
+  ap.add_argument("--rounds", type=int, default=5, help="timed iterations per task")
+  args = ap.parse_args()
+  if args.device == "cpu":
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  import torch
+
+  tasks = {"vanilla": "G1-Velocity-Vanilla", "psm": "G1-Velocity-PSM"}
+  times: dict[str, list[float]] = {k: [] for k in tasks}
+  with tempfile.TemporaryDirectory() as tmp:
+    runners = {
+      k: build(t, args.num_envs, args.device, f"{tmp}/{k}") for k, t in tasks.items()
+    }
+    for r in runners.values():
+      r.learn(1)  # warm-up: kernel compilation, CUDA graphs, allocator
+    for _ in range(args.rounds):
+      for k, r in runners.items():
+        if args.device != "cpu":
+          torch.cuda.synchronize()
+        t0 = time.perf_counter()
+        r.learn(1)
+        if args.device != "cpu":
+          torch.cuda.synchronize()
+        times[k].append(time.perf_counter() - t0)
+  med = {k: statistics.median(v) for k, v in times.items()}
+  name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
+  steps = args.num_envs * 24
+  print(
+    f"device: {name}, envs: {args.num_envs}, timed iterations per task: {args.rounds}"
+  )
+  for k, v in med.items():
+    print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
+  print(f"  PSM / Vanilla iteration-time ratio: {med['psm'] / med['vanilla']:.3f}")
+
+
+if __name__ == "__main__":
+  main()

@@ -1,0 +1,150 @@
+"""Per-trajectory metrics and their mean +- std.
+
+- Style: the rollout's target features (17 upper-body joints, 8 gait
+  descriptors) come from the same `target_step` / contact-rule code as the
+  clip's, and each block is compared with the source clip slice by DTW
+  (`mjlab_psm.eval.dtw`) with the style rewards' kernel widths
+  (`PsmStyleCfg().upper_sigma` per joint, `.gait_sigma` per descriptor).
+- Velocity: the planar error ||u_xy - v_xy|| (m/s) of the measured yaw-frame
+  root twist against the command; RMSE over a trajectory, and the yaw-rate
+  RMSE (rad/s) beside it.
+- Recovery: after a disturbance at step k_e, T_vel is the time until the
+  planar error first drops below `eps` and stays below it for `hold` steps.
+  The search ends at the next disturbance (or the trajectory's end); an event
+  whose window ends first is censored, one during which the robot falls is a
+  fall (and has no T_vel).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from mjlab.utils.lab_api.string import resolve_matching_names_values
+
+from mjlab_psm.eval.dtw import dtw
+from mjlab_psm.eval.rollout import Rollouts
+from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, duty_cycle, foot_contact
+from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.features.step import target_step
+from mjlab_psm.robots import G1, RobotSpec
+from mjlab_psm.tasks.style import PsmStyleCfg
+
+
+@dataclass(frozen=True)
+class StyleSigmas:
+  upper: np.ndarray
+  """(17,) rad, upper-body joint order."""
+  gait: np.ndarray
+  """(8,) `GAIT_NAMES` order."""
+
+  @staticmethod
+  def from_style(
+    style: PsmStyleCfg | None = None, robot: RobotSpec = G1
+  ) -> StyleSigmas:
+    style = style or PsmStyleCfg()
+    _, _, upper = resolve_matching_names_values(
+      data=style.upper_sigma, list_of_strings=list(robot.upper_body_joints)
+    )
+    return StyleSigmas(
+      np.asarray(upper, dtype=np.float64),
+      np.asarray([style.gait_sigma[n] for n in GAIT_NAMES], dtype=np.float64),
+    )
+
+
+def target_features(
+  r: Rollouts, robot: RobotSpec = G1, rule: ContactRule | None = None
+) -> np.ndarray:
+  """(N, T, 25) target features of every frame, as the clips' are computed."""
+  rule = rule or ContactRule()
+  t = {
+    k: torch.from_numpy(getattr(r, k))
+    for k in ("joint_pos", "root_pos", "root_quat", "foot_pos", "foot_quat")
+  }
+  contact = foot_contact(t["foot_pos"], FPS, rule)
+  duty = duty_cycle(contact, rule.duty_window)
+  out = target_step(
+    FeatureLayout.from_robot(robot),
+    t["joint_pos"],
+    t["root_pos"],
+    t["root_quat"],
+    t["foot_pos"],
+    t["foot_quat"],
+    duty,
+  )
+  return out.numpy().astype(np.float64)
+
+
+def style_dtw(
+  target: np.ndarray, reference: np.ndarray, sigmas: StyleSigmas
+) -> tuple[float, float]:
+  """(upper-body DTW, gait DTW) of (T, 25) features against a (T', 25) reference."""
+  n = sigmas.upper.shape[0]
+  return (
+    dtw(target[:, :n], reference[:, :n], sigmas.upper),
+    dtw(target[:, n:], reference[:, n:], sigmas.gait),
+  )
+
+
+def planar_error(r: Rollouts) -> np.ndarray:
+  """(N, T) ||u_xy - v_xy|| (m/s)."""
+  return np.linalg.norm(r.command[..., :2] - r.twist[..., :2], axis=-1)
+
+
+def rmse(x: np.ndarray) -> float:
+  return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
+
+
+@dataclass(frozen=True)
+class Recovery:
+  outcome: str
+  """'recovered', 'censored' (window ended first) or 'fell'."""
+  t_vel: float
+  """Seconds to recover; NaN unless recovered."""
+  post_error: float
+  """Mean planar error (m/s) over the `post` steps after the event (before a fall)."""
+
+
+def recovery(
+  err: np.ndarray,
+  start: int,
+  stop: int,
+  fall_step: int,
+  eps: float,
+  hold: int,
+  post: int,
+  dt: float = 1.0 / FPS,
+) -> Recovery:
+  """Recovery after a disturbance at `start` within [start, stop) (module doc)."""
+  end = stop if fall_step < 0 else min(stop, fall_step)
+  window = err[start:end]
+  post_error = float(window[:post].mean()) if len(window) else float("nan")
+  if 0 <= fall_step < stop:
+    return Recovery("fell", float("nan"), post_error)
+  below = window < eps
+  runs = np.convolve(below.astype(np.int64), np.ones(hold, dtype=np.int64), "valid")
+  hits = np.flatnonzero(runs == hold)
+  if len(hits) == 0:
+    return Recovery("censored", float("nan"), post_error)
+  return Recovery("recovered", float(hits[0] * dt), post_error)
+
+
+def stat(values: Iterable[float]) -> dict[str, float | int | None]:
+  """{"mean", "std", "n"} over the finite values (None when there are none)."""
+  x = np.asarray([v for v in values if np.isfinite(v)], dtype=np.float64)
+  if x.size == 0:
+    return {"mean": None, "std": None, "n": 0}
+  return {"mean": float(x.mean()), "std": float(x.std()), "n": int(x.size)}
+
+
+def rate_stat(flags: np.ndarray, replica: np.ndarray) -> dict[str, float | int | None]:
+  """Percentage of True flags: mean +- std over replicas (seeds) of each one's rate."""
+  flags = np.asarray(flags, dtype=bool)
+  if flags.size == 0:
+    return {"mean": None, "std": None, "n": 0}
+  rates = [100.0 * flags[replica == s].mean() for s in np.unique(replica)]
+  out = stat(rates)
+  out["n"] = int(flags.size)
+  return out

@@ -1,0 +1,206 @@
+"""Clip-tracking terms for G1-Tracking: one reference clip, indexed by time.
+
+- `ClipMotionCommandCfg`: mjlab's `MotionCommandCfg`, fed any clip `load_clip`
+  reads. Anything but a 50 Hz tracking npz is converted once with our
+  `write_tracking_npz` into a cache keyed on the file's content, because
+  mjlab's `MotionLoader` reads only npz and plays one frame per control step.
+- `ClipTwistCommandCfg`: the velocity command read off the clip, so the
+  velocity tasks' rewards and `command` observation work unchanged.
+- `motion_phase`, `reference_upper_body_pos`: what the actor sees of the clip.
+- `imitation_upper_body`: PSM's r_up kernel against the clip's pose instead of
+  the predictor's forecast.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import zipfile
+from dataclasses import dataclass, replace
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import torch
+from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
+from mjlab.managers.reward_manager import RewardTermCfg
+from mjlab.managers.scene_entity_config import SceneEntityCfg
+from mjlab.tasks.tracking.mdp import MotionCommand, MotionCommandCfg
+from mjlab.utils.lab_api.string import resolve_matching_names_values
+
+from mjlab_psm.features.frames import yaw_frame_twist
+from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
+from mjlab_psm.motion import CONTROL_FPS, Clip, load_clip, write_tracking_npz
+from mjlab_psm.robots import ROBOTS, RobotSpec
+
+if TYPE_CHECKING:
+  from mjlab.envs import ManagerBasedRlEnv
+
+
+def default_cache_dir() -> Path:
+  base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+  return Path(base) / "mjlab-psm" / "motions"
+
+
+def tracking_npz(
+  path: str | os.PathLike, robot: RobotSpec, cache_dir: str = ""
+) -> Path:
+  """`path` itself if it is a tracking npz at the control rate, else its
+  conversion under `cache_dir`, named by a hash of the robot and the file's bytes
+  (so an edited clip is converted again, a renamed one is not)."""
+  path = Path(path)
+  if path.suffix.lower() == ".npz" and _npz_fps(path) == CONTROL_FPS:
+    return path
+  digest = hashlib.sha256(robot.name.encode())
+  digest.update(path.read_bytes())
+  out = (
+    Path(cache_dir or default_cache_dir()).expanduser() / f"{digest.hexdigest()}.npz"
+  )
+  if not out.exists():
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_tracking_npz(load_clip(path, robot), out, robot)
+  return out
+
+
+def _npz_fps(path: Path) -> float | None:
+  """The npz's frame rate; None if unreadable (then `load_clip` says why)."""
+  try:
+    with np.load(path) as data:
+      return float(np.ravel(data["fps"])[0])
+  except (OSError, KeyError, IndexError, ValueError, zipfile.BadZipFile):
+    return None
+
+
+@dataclass(kw_only=True)
+class ClipMotionCommandCfg(MotionCommandCfg):
+  """mjlab's motion command; `motion_file` may be any clip `load_clip` reads."""
+
+  cache_dir: str = ""
+  """Converted clips; empty: `$XDG_CACHE_HOME/mjlab-psm/motions` (~/.cache)."""
+  robot: str = "unitree_g1"
+  """Key of the robot spec in `mjlab_psm.robots.ROBOTS`, for the conversion."""
+
+  def build(self, env: ManagerBasedRlEnv) -> MotionCommand:
+    if not self.motion_file:
+      raise ValueError("no clip: set --env.commands.motion.motion-file PATH")
+    npz = tracking_npz(self.motion_file, ROBOTS[self.robot], self.cache_dir)
+    return MotionCommand(replace(self, motion_file=str(npz)), env)
+
+
+def reference_twist(motion: MotionCommand, dt: float) -> torch.Tensor:
+  """(T, 3) the clip's root twist per frame, in the clip root's yaw frame and
+  smoothed over a gait cycle: the same function `features` applies to clips.
+
+  Body 0 is the root, as `MotionCommand` assumes when it writes reset states.
+  """
+  m = motion.motion
+  clip = Clip(
+    name="reference",
+    fps=1.0 / dt,
+    root_pos=m.body_pos_w[:, 0].cpu().numpy(),
+    root_quat=m.body_quat_w[:, 0].cpu().numpy(),
+    joint_pos=m.joint_pos.cpu().numpy(),
+  )
+  lin, ang = root_velocity(clip)
+  twist = yaw_frame_twist(torch.as_tensor(clip.root_quat).float(), lin, ang)
+  return smooth_twist(twist, SMOOTH_WINDOW).to(motion.device)
+
+
+@dataclass(kw_only=True)
+class ClipTwistCommandCfg(CommandTermCfg):
+  """A velocity command (vx, vy, wz) that follows the reference clip."""
+
+  resampling_time_range: tuple[float, float] = (1.0e9, 1.0e9)
+  motion_command_name: str = "motion"
+
+  def build(self, env: ManagerBasedRlEnv) -> ClipTwistCommand:
+    return ClipTwistCommand(self, env)
+
+
+class ClipTwistCommand(CommandTerm):
+  """The clip's twist at the motion command's current frame.
+
+  Like `UniformVelocityCommand.vel_command_b` it is a body-frame command: the
+  clip root's velocity in its own yaw frame, which the rewards compare with the
+  robot's body-frame velocity. Heading drift against the clip thus never turns
+  into a sideways command. It holds no state: every read indexes the motion
+  command's time step, so it cannot lag behind it whatever the term order.
+  """
+
+  cfg: ClipTwistCommandCfg
+
+  @property
+  def motion(self) -> MotionCommand:
+    return self._env.command_manager.get_term(self.cfg.motion_command_name)
+
+  @cached_property
+  def table(self) -> torch.Tensor:
+    """(T, 3) per clip frame; built on first read, when the motion term exists."""
+    return reference_twist(self.motion, self._env.step_dt)
+
+  @property
+  def command(self) -> torch.Tensor:
+    return self.table[self.motion.time_steps]
+
+  def _update_metrics(self) -> None:
+    """Velocity errors are the rewards' business, as in the velocity tasks."""
+
+  def _resample_command(self, env_ids: torch.Tensor) -> None:
+    """The motion command resamples the frame; the twist follows it."""
+
+  def _update_command(self, env_ids: torch.Tensor | None) -> None:
+    """Nothing to advance: `command` reads the motion command's frame."""
+
+
+def motion_phase(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor:
+  """(N, 1) frame / number of frames, in [0, 1): where the reference is."""
+  motion: MotionCommand = env.command_manager.get_term(command_name)
+  return (motion.time_steps.float() / motion.motion.time_step_total)[:, None]
+
+
+def reference_upper_body_pos(
+  env: ManagerBasedRlEnv, command_name: str, asset_cfg: SceneEntityCfg
+) -> torch.Tensor:
+  """The clip's joint angles at the current frame minus the default pose (as
+  `joint_pos_rel` gives the robot's own), for the joints of `asset_cfg`."""
+  motion: MotionCommand = env.command_manager.get_term(command_name)
+  ids = asset_cfg.joint_ids
+  default = env.scene[asset_cfg.name].data.default_joint_pos
+  return motion.joint_pos[:, ids] - default[:, ids]
+
+
+class imitation_upper_body:
+  """r_imit = exp(-(1/J) sum_j (q_j - qref_j)^2 / sigma_j^2) over `asset_cfg`'s
+  joints, qref the clip's pose at the motion command's frame.
+
+  The kernel of PSM's `style_upper_body`, so the two targets compare on equal
+  terms; `sigma` maps joint-name patterns to radians or is one float.
+  """
+
+  def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
+    names = cfg.params["asset_cfg"].joint_names
+    sigma = cfg.params["sigma"]
+    if isinstance(sigma, float | int):
+      sigma = {".*": float(sigma)}
+    _, matched, values = resolve_matching_names_values(
+      data=sigma, list_of_strings=names
+    )
+    if len(matched) != len(names):
+      missing = sorted(set(names) - set(matched))
+      raise ValueError(f"sigma gives no width for joints {missing}")
+    self.sigma = torch.tensor(values, device=env.device)
+
+  def __call__(
+    self,
+    env: ManagerBasedRlEnv,
+    command_name: str,
+    sigma: dict[str, float] | float,
+    asset_cfg: SceneEntityCfg,
+  ) -> torch.Tensor:
+    del sigma
+    motion: MotionCommand = env.command_manager.get_term(command_name)
+    ids = asset_cfg.joint_ids
+    q = env.scene[asset_cfg.name].data.joint_pos[:, ids]
+    err = ((q - motion.joint_pos[:, ids]) / self.sigma).square().mean(-1)
+    return torch.exp(-err)

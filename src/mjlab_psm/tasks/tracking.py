@@ -1,0 +1,148 @@
+"""G1-Tracking: the clip-tracking baseline, on the velocity tasks' MDP.
+
+One policy per reference clip (`--env.commands.motion.motion-file PATH`:
+LAFAN1-G1 CSV, BONES-SEED CSV or tracking npz). BeyondMimic's machinery comes
+from mjlab's `MotionCommand` as its G1 tracking task sets it up (body names,
+"torso_link" anchor, reference-state initialisation, adaptive start sampling
+in training, the clip's start in play). Everything else is
+`g1_locomotion_env_cfg`, so the only difference from G1-Velocity-PSM is where
+the upper-body target comes from: the clip's pose at the current frame here,
+the predictor's forecast there.
+
+Rewards: r_loco unchanged, with the velocity command (`twist`) following the
+clip's smoothed root twist at the current frame, plus r_imit
+(`imitation_upper_body`: PSM's r_up kernel, sigma and weight against the clip's
+upper-body pose), ramped in by PSM's curriculum (same `upper_iters`, fading
+`pose_upper` likewise; no gait terms).
+
+Deployment: besides the velocity tasks' inputs, the actor observes the clip
+phase (`motion_phase`, frame / number of frames) and the clip's upper-body pose
+at that frame (`reference_upper_body`, 17 angles minus the default pose), and
+its `command` is the clip's twist there. A deployed policy therefore needs the
+clip itself, played one frame per 20 ms control step from frame 0 and looped;
+the exported ONNX holds the policy only.
+
+Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
+- no full-body tracking rewards (anchor and body pose / velocity errors): the
+  legs are free as in the velocity tasks, which this baseline is compared with;
+- the velocity tasks' terminations (fall over at 70 deg, 20 s time-out), not
+  the anchor / end-effector deviation ones, so fall rates compare across tasks;
+- the velocity tasks' observations (no anchor pose, no 58-number joint
+  reference), pushes and domain randomisation, for the same reason;
+- the velocity tasks' reset events are dropped: the motion command writes the
+  clip's state at reset (it would overwrite them anyway), and the velocity
+  command curriculum is dropped, the clip sets the speeds;
+- play also zeroes the reset joint noise (mjlab keeps +-0.1 rad), so play
+  starts exactly on the clip;
+- ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
+  bundling the reference arrays behind a time-step input.
+As in mjlab, a clip that ends mid-episode is resampled (the robot is reset onto
+the clip), and in play the clip loops.
+"""
+
+from __future__ import annotations
+
+from copy import deepcopy
+from dataclasses import fields
+
+from mjlab.envs import ManagerBasedRlEnvCfg
+from mjlab.managers.curriculum_manager import CurriculumTermCfg
+from mjlab.managers.observation_manager import ObservationTermCfg
+from mjlab.managers.reward_manager import RewardTermCfg
+from mjlab.managers.scene_entity_config import SceneEntityCfg
+from mjlab.tasks.tracking.config.g1.env_cfgs import unitree_g1_flat_tracking_env_cfg
+from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
+from rsl_rl.env import VecEnv
+
+from mjlab_psm.mdp.curriculum import style_curriculum
+from mjlab_psm.mdp.tracking import (
+  ClipMotionCommandCfg,
+  ClipTwistCommandCfg,
+  imitation_upper_body,
+  motion_phase,
+  reference_upper_body_pos,
+)
+from mjlab_psm.robots import G1
+from mjlab_psm.tasks.locomotion import UPPER_SHAPING_TERMS, g1_locomotion_env_cfg
+from mjlab_psm.tasks.style import PsmStyleCfg
+
+MOTION = "motion"
+"""Name mjlab's train and play scripts look for to treat a task as tracking."""
+TWIST = "twist"
+"""Name the velocity tasks' rewards and `command` observation read."""
+IMITATION = "imitation_upper_body"
+
+
+def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
+  cfg = g1_locomotion_env_cfg(play=play)
+  style = PsmStyleCfg()
+
+  stock = unitree_g1_flat_tracking_env_cfg(play=play).commands[MOTION]
+  motion = ClipMotionCommandCfg(
+    **{f.name: getattr(stock, f.name) for f in fields(stock)}
+  )
+  if play:
+    motion.joint_position_range = (0.0, 0.0)
+  del cfg.commands[TWIST]
+  cfg.commands[MOTION] = motion
+  cfg.commands[TWIST] = ClipTwistCommandCfg(motion_command_name=MOTION)
+
+  for name in ("reset_base", "reset_robot_joints"):
+    del cfg.events[name]
+  cfg.curriculum.pop("command_vel", None)
+
+  upper = SceneEntityCfg("robot", joint_names=G1.upper_body_joints, preserve_order=True)
+  for group in ("actor", "critic"):
+    terms = cfg.observations[group].terms
+    terms["motion_phase"] = ObservationTermCfg(
+      func=motion_phase, params={"command_name": MOTION}
+    )
+    terms["reference_upper_body"] = ObservationTermCfg(
+      func=reference_upper_body_pos,
+      params={"command_name": MOTION, "asset_cfg": deepcopy(upper)},
+    )
+
+  cfg.rewards[IMITATION] = RewardTermCfg(
+    func=imitation_upper_body,
+    weight=style.upper_weight,
+    params={
+      "command_name": MOTION,
+      "sigma": dict(style.upper_sigma),
+      "asset_cfg": deepcopy(upper),
+    },
+  )
+  if not play:
+    cfg.curriculum["style"] = CurriculumTermCfg(
+      func=style_curriculum,
+      params={
+        "upper_terms": (IMITATION,),
+        "gait_terms": (),
+        "upper_shaping_terms": UPPER_SHAPING_TERMS,
+        "gait_shaping_terms": (),
+        "upper_iters": style.upper_iters,
+        "gait_iters": style.gait_iters,
+        "shaping_floor": style.shaping_floor,
+        "steps_per_iteration": style.steps_per_iteration,
+      },
+    )
+  return cfg
+
+
+class TrackingOnPolicyRunner(VelocityOnPolicyRunner):
+  """The velocity tasks' runner (checkpoints, ONNX, no W&B needed), taking the
+  `registry_name` mjlab's train script passes to every tracking task.
+
+  mjlab's tracking runner uses that name only to mark the W&B motion artifact
+  as used by the run; the script itself downloads the motion, so it is dropped.
+  """
+
+  def __init__(
+    self,
+    env: VecEnv,
+    train_cfg: dict,
+    log_dir: str | None = None,
+    device: str = "cpu",
+    registry_name: str | None = None,
+  ):
+    del registry_name
+    super().__init__(env, train_cfg, log_dir, device)

@@ -1,0 +1,72 @@
+"""Offline (clip) and online (simulator) features agree on a kinematic replay.
+
+A held-out LAFAN1 clip is written pose by pose into the real G1 env on Warp's
+CPU backend; the PSM state computes its features from simulator state. History
+and targets come from the same feature code on the same poses, so they must
+agree to float32 rounding (1e-5). The command block differs by design where
+the clip's future velocity changes: offline integrates the clip's future
+(smoothed) twist, online the held command; only its current-target part, and
+the held-twist function itself, must agree exactly.
+"""
+
+import pytest
+import torch
+
+from mjlab_psm.features.command import command_cues, constant_twist, smooth_twist
+from mjlab_psm.features.frames import yaw_frame_twist
+from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.features.offline import SMOOTH_WINDOW, clip_features, root_velocity
+from mjlab_psm.mdp.replay import ClipReplay
+from mjlab_psm.motion import RobotKinematics, WalkingFilterCfg, load_lafan1_csv
+from mjlab_psm.motion import walking_segments
+from mjlab_psm.robots import G1
+
+
+@pytest.fixture(scope="module")
+def replay(shared_clips_dir, make_env):
+  clip = load_lafan1_csv(shared_clips_dir / "walk1_subject2.csv")
+  seg = walking_segments(clip, WalkingFilterCfg())[0].segment(0, 300)
+  layout = FeatureLayout.from_robot(G1)
+  offline = clip_features(seg, RobotKinematics(G1).forward(seg), layout)
+  env = make_env("G1-Velocity-PSM", num_envs=2, play=True)
+  state = env.command_manager.get_term("psm")
+  twist_term = env.command_manager.get_term("twist")
+  lin, ang = root_velocity(seg)
+  twist = yaw_frame_twist(torch.as_tensor(seg.root_quat, dtype=torch.float32), lin, ang)
+  held = smooth_twist(twist, SMOOTH_WINDOW)
+  rep = ClipReplay(env, seg, G1)
+  state.reset(torch.arange(env.num_envs))
+  online = {"history": [], "target": [], "command": []}
+  for t in range(seg.num_frames):
+    rep.write(t)
+    twist_term.vel_command_b[:] = held[t]
+    state.compute(dt=env.step_dt)
+    online["history"].append(state.history[1, -1].clone())
+    online["target"].append(state.measured[1].clone())
+    online["command"].append(state.cues[1].clone())
+  return offline, {k: torch.stack(v) for k, v in online.items()}, held
+
+
+def test_history_and_targets_agree(replay):
+  offline, online, _ = replay
+  err_h = (online["history"] - offline.history).abs().max().item()
+  err_t = (online["target"] - offline.target).abs().max().item()
+  print(f"largest offline/online error: history {err_h:.2e}, target {err_t:.2e}")
+  assert err_h < 1e-5
+  assert err_t < 1e-5
+
+
+def test_command_block(replay):
+  offline, online, held = replay
+  cmd = online["command"]
+  lookahead = (cmd[:, 3:] - offline.command[:, 3:]).abs()
+  print(
+    f"command block: current target max err {(cmd[:, :3] - offline.command[:, :3]).abs().max():.2e};"
+    f" lookahead cues (future clip twist vs held command) max {lookahead.max():.3f},"
+    f" mean {lookahead.mean():.3f}"
+  )
+  torch.testing.assert_close(cmd[:, :3], offline.command[:, :3], atol=1e-5, rtol=0)
+  expected = command_cues(constant_twist(held), dt=1 / 50)
+  torch.testing.assert_close(cmd, expected, atol=1e-5, rtol=0)
+  # Mocap's future deviates from a held command, but over 0.3-0.9 s only mildly.
+  assert lookahead.mean() < 0.1

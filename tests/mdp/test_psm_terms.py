@@ -1,0 +1,142 @@
+"""PSM's state, rewards and curriculum in the real G1-Velocity-PSM env (Warp CPU)."""
+
+import pytest
+import torch
+
+from mjlab_psm.features.layout import HISTORY_LEN
+from mjlab_psm.mdp.replay import ClipReplay
+from mjlab_psm.motion import WalkingFilterCfg, load_lafan1_csv, walking_segments
+from mjlab_psm.robots import G1
+
+STYLE_TERMS = ("style_upper_body", "style_step_length", "style_duty_cycle")
+
+
+@pytest.fixture(scope="module")
+def env(make_env):
+  """PSM env at full style weights (no style curriculum) and no pushes."""
+  return make_env(
+    "G1-Velocity-PSM", num_envs=3, edit=lambda cfg: cfg.curriculum.pop("style")
+  )
+
+
+def _style_rewards(env) -> torch.Tensor:
+  rm = env.reward_manager
+  cols = [rm.active_terms.index(n) for n in STYLE_TERMS]
+  return rm._step_reward[:, cols].clone()
+
+
+def _zero_step(env):
+  return env.step(torch.zeros(env.num_envs, env.action_manager.total_action_dim))
+
+
+def test_style_reward_masked_for_24_steps_then_on(env):
+  env.reset()
+  for step in range(1, 31):
+    _, _, terminated, truncated, _ = _zero_step(env)
+    assert not (terminated | truncated).any(), f"an env reset at step {step}"
+    r = _style_rewards(env)
+    if step < HISTORY_LEN:
+      assert torch.all(r == 0), f"style reward non-zero at step {step}"
+    else:
+      assert torch.all(r > 0), f"style reward zero at step {step}"
+
+
+def test_reset_of_one_env_leaves_others(env):
+  env.reset()
+  for _ in range(30):
+    _zero_step(env)
+  state = env.command_manager.get_term("psm")
+  before = {
+    k: getattr(state, k).clone() for k in ("history", "contacts", "steps", "forecast")
+  }
+  env.reset(env_ids=torch.tensor([0]))
+  for k, v in before.items():
+    now = getattr(state, k)
+    assert torch.equal(now[1:], v[1:]), f"{k} of untouched envs changed"
+  assert state.steps[0] == 1 and not state.forecast_valid[0]
+  assert torch.all(state.history[0, :-1] == 0)
+
+
+def test_upper_body_at_forecast_gives_full_reward(env):
+  env.reset()
+  for _ in range(30):
+    _zero_step(env)
+  state = env.command_manager.get_term("psm")
+  robot = state.robot
+  q = robot.data.joint_pos.clone()
+  upper = [state.joint_ids[i] for i in state.layout.upper_body_joint_ids]
+  q[:, upper] = state.command[:, : state.layout.num_upper]
+  robot.write_joint_state_to_sim(q, torch.zeros_like(q))
+  env.sim.forward()
+  term = env.reward_manager.get_term_cfg("style_upper_body")
+  r = term.func(env, **term.params)
+  torch.testing.assert_close(r, torch.ones_like(r))
+  q[:, upper] += 0.3
+  robot.write_joint_state_to_sim(q, torch.zeros_like(q))
+  env.sim.forward()
+  assert torch.all(term.func(env, **term.params) < 0.6)
+
+
+def test_nonfinite_state_is_masked_and_counted(env):
+  env.reset()
+  for _ in range(30):
+    _zero_step(env)
+  state = env.command_manager.get_term("psm")
+  count = int(state.nonfinite_count)
+  state.history[2, 5, 0] = float("nan")
+  state._predict(slice(None))
+  assert int(state.nonfinite_count) == count + 1
+  assert state.forecast_valid[:2].all() and not state.forecast_valid[2]
+  assert torch.isfinite(state.forecast).all()
+  term = env.reward_manager.get_term_cfg("style_upper_body")
+  assert term.func(env, **term.params)[2] == 0
+
+
+def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_env):
+  """The predictor agrees with held-out mocap: replaying the clip scores high
+  r_up; the same replay with the upper body frozen at the default pose, low."""
+  clip = load_lafan1_csv(shared_clips_dir / "walk1_subject2.csv")
+  seg = walking_segments(clip, WalkingFilterCfg())[0].segment(0, 500)
+  env = make_env("G1-Velocity-PSM", num_envs=1, play=True)
+  state = env.command_manager.get_term("psm")
+  term = env.reward_manager.get_term_cfg("style_upper_body")
+  rep = ClipReplay(env, seg, G1)
+  default = state.robot.data.default_joint_pos[0, state.joint_ids]
+  means = {}
+  for mode in ("mocap", "frozen"):
+    state.reset(torch.arange(1))
+    rewards = []
+    for t in range(seg.num_frames):
+      q = rep.joint_pos[t].clone()
+      if mode == "frozen":
+        upper = list(state.layout.upper_body_joint_ids)
+        q[upper] = default[upper]
+      rep.write(t, joint_pos=q)
+      if state.forecast_valid[0]:
+        rewards.append(term.func(env, **term.params)[0].item())
+      state.compute(dt=env.step_dt)
+    means[mode] = sum(rewards) / len(rewards)
+  print(
+    f"kinematic replay mean r_up: mocap {means['mocap']:.3f}, frozen {means['frozen']:.3f}"
+  )
+  assert means["mocap"] > 0.6
+  assert means["mocap"] > means["frozen"] + 0.3
+
+
+def test_curriculum_locomotion_first_then_upper_then_gait(make_env):
+  env = make_env("G1-Velocity-PSM", num_envs=1)
+  rm = env.reward_manager
+  ids = torch.arange(1)
+
+  def weights_at(iteration: int) -> dict[str, float]:
+    env.common_step_counter = iteration * 24
+    env.curriculum_manager.compute(env_ids=ids)
+    names = ("style_upper_body", "style_step_length", "pose_upper", "foot_clearance")
+    return {n: rm.get_term_cfg(n).weight for n in names}
+
+  w0, w_mid, w_late, w_end = (weights_at(i) for i in (0, 450, 700, 2000))
+  assert w0["style_upper_body"] == 0 and w0["style_step_length"] == 0
+  assert 0 < w_mid["style_upper_body"] < w_end["style_upper_body"]
+  assert w_mid["style_step_length"] == 0 < w_late["style_step_length"]
+  assert w_end["pose_upper"] < w0["pose_upper"]
+  assert abs(w_end["foot_clearance"]) < abs(w0["foot_clearance"])

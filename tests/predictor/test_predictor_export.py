@@ -1,0 +1,212 @@
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import warnings
+
+import pytest
+import torch
+
+import mjlab_psm
+from mjlab_psm.predictor import (
+  MotionPredictor,
+  PredictorConfig,
+  PredictorFileError,
+  export_predictor,
+  load_predictor,
+  predictor_metadata,
+)
+
+_FRESH_LOAD = """
+import sys
+sys.modules["mjlab_psm"] = None  # any import of project code would now fail
+import torch
+extra = {"metadata.json": ""}
+module = torch.jit.load("predictor.pt", _extra_files=extra)
+io = torch.load("io.pt")
+torch.save({"out": module(io["history"], io["command"]), "meta": extra["metadata.json"]},
+           "out.pt")
+"""
+
+
+@pytest.fixture
+def model(dataset) -> MotionPredictor:
+  torch.manual_seed(0)
+  return MotionPredictor(PredictorConfig(), dataset.normalization())
+
+
+def _export(model, dataset, path, **changes):
+  meta = predictor_metadata(dataset, PredictorConfig())
+  meta.update(changes)
+  return export_predictor(model, path, meta)
+
+
+def test_fresh_process_reproduces_eager_outputs(model, dataset, tmp_path):
+  _export(model, dataset, tmp_path / "predictor.pt")
+  history = torch.from_numpy(dataset.history[:64])
+  command = torch.from_numpy(dataset.command[:64])
+  torch.save({"history": history, "command": command}, tmp_path / "io.pt")
+  env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+  subprocess.run(
+    [sys.executable, "-I", "-W", "ignore", "-c", _FRESH_LOAD],
+    cwd=tmp_path,
+    env=env,
+    check=True,
+    timeout=120,
+  )
+  result = torch.load(tmp_path / "out.pt")
+  with torch.no_grad():
+    expected = model(history, command)
+  torch.testing.assert_close(result["out"], expected, atol=1e-5, rtol=0)
+  assert json.loads(result["meta"])["target_names"] == list(dataset.target_names)
+
+
+def test_loaded_module_moves_with_to(model, dataset, tmp_path):
+  """No device or dtype is baked in: the moved module computes with moved weights."""
+  path = _export(model, dataset, tmp_path / "predictor.pt")
+  loaded = load_predictor(path)
+  history = torch.from_numpy(dataset.history[:4])
+  command = torch.from_numpy(dataset.command[:4])
+  out64 = loaded.module.to(torch.float64)(history.double(), command.double())
+  assert out64.dtype == torch.float64
+  torch.testing.assert_close(out64.float(), model(history, command), atol=1e-5, rtol=0)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_loads_on_cuda(model, dataset, tmp_path):
+  path = _export(model, dataset, tmp_path / "predictor.pt")
+  loaded = load_predictor(path, device="cuda")
+  history = torch.from_numpy(dataset.history[:4])
+  command = torch.from_numpy(dataset.command[:4])
+  out = loaded(history, command)
+  assert out.device.type == "cuda"
+  torch.testing.assert_close(out.cpu(), model(history, command), atol=1e-4, rtol=0)
+
+
+def test_metadata_round_trip(model, dataset, tmp_path):
+  loaded = load_predictor(
+    _export(model, dataset, tmp_path / "p.pt"),
+    expected_history_names=dataset.history_names,
+    expected_target_names=dataset.target_names,
+    expected_command_names=dataset.command_names,
+    history_len=25,
+    horizon=10,
+    fps=50.0,
+  )
+  meta = loaded.metadata
+  assert meta["code_version"] == mjlab_psm.__version__
+  assert meta["format_version"] == 1
+  assert meta["feature_version"] == "synthetic-1" and meta["robot"] == "unitree_g1"
+  assert loaded.history_names == dataset.history_names
+  assert (
+    loaded.normalization("target_std").tolist() == dataset.stats["target"].std.tolist()
+  )
+  assert (
+    loaded.mirror("target").perm.tolist() == dataset.mirrors["target"].perm.tolist()
+  )
+  assert meta["model_config"]["gru_hidden"] == 128
+
+
+def test_trained_file_carries_training_summary(runs):
+  meta = load_predictor(runs["plain"].predictor_path).metadata
+  training = meta["training"]
+  assert training["config"]["updates"] == 200 and training["final_step"] == 200
+  assert training["metrics"]["upper_body_rmse"]["predictor"] > 0
+  assert training["data"]["val_windows"] == 600
+  card = runs["plain"].model_card_path.read_text()
+  for text in (
+    "clip_02",
+    "upper-body RMSE (rad)",
+    mjlab_psm.__version__,
+    "lambda_sym 0.0",
+  ):
+    assert text in card
+
+
+def test_refuses_corrupt_file(tmp_path):
+  path = tmp_path / "junk.pt"
+  path.write_bytes(os.urandom(4096))
+  with pytest.raises(PredictorFileError, match="junk.pt.*TorchScript"):
+    load_predictor(path)
+
+
+def test_refuses_truncated_file(model, dataset, tmp_path):
+  path = _export(model, dataset, tmp_path / "p.pt")
+  data = path.read_bytes()
+  path.write_bytes(data[: len(data) // 2])
+  with pytest.raises(PredictorFileError, match="corrupt or truncated"):
+    load_predictor(path)
+
+
+def test_refuses_plain_torch_save(model, tmp_path):
+  path = tmp_path / "state.pt"
+  torch.save(model.state_dict(), path)
+  with pytest.raises(PredictorFileError, match="TorchScript"):
+    load_predictor(path)
+
+
+def test_refuses_missing_file(tmp_path):
+  with pytest.raises(PredictorFileError, match="no such file"):
+    load_predictor(tmp_path / "absent.pt")
+
+
+def test_refuses_file_without_metadata(model, tmp_path):
+  path = tmp_path / "bare.pt"
+  with warnings.catch_warnings():
+    warnings.simplefilter("ignore", DeprecationWarning)
+    torch.jit.save(torch.jit.script(model), str(path))
+  with pytest.raises(PredictorFileError, match="no metadata.json"):
+    load_predictor(path)
+
+
+def test_refuses_missing_metadata_entry(model, dataset, tmp_path):
+  meta = predictor_metadata(dataset, PredictorConfig())
+  del meta["fps"]
+  path = export_predictor(model, tmp_path / "p.pt", meta)
+  with pytest.raises(PredictorFileError, match="lacks \\['fps'\\]"):
+    load_predictor(path)
+
+
+def test_refuses_other_joint_set(model, dataset, tmp_path):
+  path = _export(model, dataset, tmp_path / "p.pt")
+  names = list(dataset.target_names)
+  names[3] = "left_shoulder_pitch_link"
+  with pytest.raises(PredictorFileError) as err:
+    load_predictor(path, expected_target_names=names)
+  msg = str(err.value)
+  assert "p.pt" in msg and "left_shoulder_pitch_link" in msg
+  assert "left_shoulder_pitch_joint" in msg
+
+
+def test_refuses_other_joint_order(model, dataset, tmp_path):
+  path = _export(model, dataset, tmp_path / "p.pt")
+  names = list(dataset.history_names)
+  names[0], names[4] = names[4], names[0]
+  with pytest.raises(PredictorFileError, match="another order"):
+    load_predictor(path, expected_history_names=names)
+
+
+@pytest.mark.parametrize(
+  ("kwargs", "match"),
+  [
+    ({"history_len": 50}, "history_len is 25, expected 50"),
+    ({"horizon": 5}, "horizon is 10, expected 5"),
+    ({"fps": 100.0}, "fps is 50.0, expected 100.0"),
+  ],
+)
+def test_refuses_other_timing(model, dataset, tmp_path, kwargs, match):
+  path = _export(model, dataset, tmp_path / "p.pt")
+  with pytest.raises(PredictorFileError, match=match):
+    load_predictor(path, **kwargs)
+
+
+def test_refuses_metadata_inconsistent_with_module(model, dataset, tmp_path):
+  path = _export(model, dataset, tmp_path / "p.pt", history_len=30)
+  with pytest.raises(PredictorFileError, match="does not accept"):
+    load_predictor(path)
+
+
+def test_file_error_is_a_value_error():
+  assert issubclass(PredictorFileError, ValueError)

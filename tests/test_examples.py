@@ -1,0 +1,42 @@
+"""The documented way to add PSM terms to one's own task works as written."""
+
+import importlib.util
+import sys
+
+import torch
+
+from conftest import REPO
+
+
+def _load_example(name: str):
+  spec = importlib.util.spec_from_file_location(name, REPO / "examples" / f"{name}.py")
+  module = importlib.util.module_from_spec(spec)
+  sys.modules[name] = module
+  spec.loader.exec_module(module)
+  return module
+
+
+def test_style_for_your_task():
+  from mjlab.envs import ManagerBasedRlEnv
+
+  example = _load_example("style_for_your_task")
+  cfg = example.my_styled_env_cfg()
+  assert "psm" in cfg.commands and "style_upper_body" in cfg.rewards
+  assert "style" not in cfg.observations["actor"].terms
+  cfg.scene.num_envs = 2
+  cfg.events.pop("push_robot", None)
+  env = ManagerBasedRlEnv(cfg, device="cpu")
+  env.reset()
+  for _ in range(26):
+    env.step(torch.zeros(2, env.action_manager.total_action_dim))
+  state = env.command_manager.get_term("psm")
+  assert state.forecast_valid.all()
+  assert torch.isfinite(state.command).all() and state.command.abs().sum() > 0
+  actor_dim = env.observation_manager.group_obs_dim["actor"]
+  env.close()
+  # Style terms leave the deployed interface alone: same actor obs as stock.
+  from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
+
+  stock = unitree_g1_flat_env_cfg()
+  assert set(stock.observations["actor"].terms) == set(cfg.observations["actor"].terms)
+  assert actor_dim == (99,)

@@ -1,0 +1,50 @@
+"""`mjlab train ...` from the installed package writes checkpoints and ONNX policies."""
+
+import json
+import os
+import shutil
+import subprocess
+
+import onnx
+import pytest
+
+pytestmark = pytest.mark.slow
+
+
+def _train(task: str, cwd) -> dict:
+  exe = shutil.which("mjlab")
+  assert exe, "the `mjlab` console script of mjlab-psm is not installed"
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  cmd = [exe, "train", task, "--env.scene.num-envs", "4", "--agent.max-iterations", "2"]
+  out = subprocess.run(
+    cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=900
+  )
+  assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+  (run,) = [p for p in (cwd / "logs" / "rsl_rl").glob("*/*") if p.is_dir()]
+  checkpoints = sorted(run.glob("model_*.pt"))
+  onnx_files = sorted(run.glob("*.onnx"))
+  assert checkpoints and onnx_files, f"nothing written in {run}"
+  model = onnx.load(str(onnx_files[0]))
+  return {
+    "inputs": [(i.name, str(i.type)) for i in model.graph.input],
+    "outputs": [(o.name, str(o.type)) for o in model.graph.output],
+    "metadata": {p.key: p.value for p in model.metadata_props},
+  }
+
+
+@pytest.fixture(scope="module")
+def exports(tmp_path_factory):
+  return {
+    task: _train(task, tmp_path_factory.mktemp(task))
+    for task in ("G1-Velocity-Vanilla", "G1-Velocity-PSM")
+  }
+
+
+def test_psm_and_vanilla_export_the_same_interface(exports):
+  vanilla, psm = exports["G1-Velocity-Vanilla"], exports["G1-Velocity-PSM"]
+  assert psm["inputs"] == vanilla["inputs"]
+  assert psm["outputs"] == vanilla["outputs"]
+  assert set(psm["metadata"]) == set(vanilla["metadata"])
+  for key in ("observation_names", "joint_names", "action_scale", "command_names"):
+    assert psm["metadata"][key] == vanilla["metadata"][key], key
+  assert "psm" not in json.dumps(psm["metadata"]["command_names"])
