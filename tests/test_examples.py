@@ -2,10 +2,11 @@
 
 import importlib.util
 import sys
+from pathlib import Path
 
 import torch
 
-from conftest import REPO
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _load_example(name: str):

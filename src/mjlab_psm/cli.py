@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import tyro
 
@@ -166,11 +167,70 @@ def predictor_eval(args: PredictorEval) -> None:
     print(f"wrote {args.json}")
 
 
+@dataclass
+class Eval:
+  """Evaluate policies: style DTW, velocity tracking, falls and push recovery."""
+
+  policy: tyro.conf.UseAppendAction[tuple[str, ...]]
+  """NAME=[TASK:]PATH (.pt, .onnx or 'zero'); TASK default: G1-Velocity-Vanilla."""
+  clips: Path
+  """Directory of clips (or one clip file) whose walking gives the schedules."""
+  out: Path
+  """Output directory: metrics.json, report.md, PNG figures."""
+  clip_names: tuple[str, ...] = ("walk1_subject2", "walk3_subject2")
+  """Clip names (file stems) in --clips to use; empty: all (default: held-out)."""
+  device: str = "cpu"
+  """'cpu' or 'cuda' (GPU 0)."""
+  num_envs: int = 64
+  """Parallel envs (trajectories run in batches of this size)."""
+  seeds: int = 2
+  """Replicas of every trajectory."""
+  duration_s: float = 10.0
+  """Length of every schedule after the 1 s warm-up."""
+  max_windows: int | None = None
+  """At most this many schedules per clip (default: all windows)."""
+  scripted: bool = True
+  """Also run the scripted schedules (forward, lateral, turns, accel-decel)."""
+  envelope: Literal["full", "small", "none"] = "full"
+  """Push envelope: 8 directions x 5 impulses, 2 x 2 for quick runs, or none."""
+  push_impulse: float = 40.0
+  """Impulse (N s) of the scheduled pushes (1.2 m/s on the G1)."""
+  seed: int = 0
+  """Base seed of the envs' randomisation and resets."""
+
+
+def eval_policies(args: Eval) -> None:
+  if args.device == "cpu":
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  from mjlab_psm.eval.protocol import ProtocolCfg
+  from mjlab_psm.eval.report import run_report
+
+  cfg = ProtocolCfg(
+    duration_s=args.duration_s,
+    seeds=args.seeds,
+    envelope=args.envelope,
+    push_impulse=args.push_impulse,
+  )
+  run_report(
+    args.policy,
+    args.clips,
+    args.out,
+    cfg,
+    clip_names=args.clip_names,
+    max_windows=args.max_windows,
+    scripted=args.scripted,
+    device="cuda:0" if args.device == "cuda" else args.device,
+    num_envs=args.num_envs,
+    seed=args.seed,
+  )
+
+
 COMMANDS: dict[str, tuple[type, Callable]] = {
   "train": (Train, train),
   "data build": (DataBuild, data_build),
   "predictor train": (PredictorTrain, predictor_train),
   "predictor eval": (PredictorEval, predictor_eval),
+  "eval": (Eval, eval_policies),
 }
 
 

@@ -17,8 +17,12 @@ from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.offline import SMOOTH_WINDOW, clip_features, root_velocity
 from mjlab_psm.mdp.replay import ClipReplay
-from mjlab_psm.motion import RobotKinematics, WalkingFilterCfg, load_lafan1_csv
-from mjlab_psm.motion import walking_segments
+from mjlab_psm.motion import (
+  RobotKinematics,
+  WalkingFilterCfg,
+  load_lafan1_csv,
+  walking_segments,
+)
 from mjlab_psm.robots import G1
 
 

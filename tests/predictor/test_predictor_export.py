@@ -74,15 +74,15 @@ def test_loaded_module_moves_with_to(model, dataset, tmp_path):
   torch.testing.assert_close(out64.float(), model(history, command), atol=1e-5, rtol=0)
 
 
-@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
-def test_loads_on_cuda(model, dataset, tmp_path):
-  path = _export(model, dataset, tmp_path / "predictor.pt")
-  loaded = load_predictor(path, device="cuda")
+def test_two_layer_gru_exports(dataset, tmp_path):
+  torch.manual_seed(0)
+  cfg = PredictorConfig(gru_layers=2)
+  model = MotionPredictor(cfg, dataset.normalization())
+  meta = predictor_metadata(dataset, cfg)
+  loaded = load_predictor(export_predictor(model, tmp_path / "p.pt", meta))
   history = torch.from_numpy(dataset.history[:4])
   command = torch.from_numpy(dataset.command[:4])
-  out = loaded(history, command)
-  assert out.device.type == "cuda"
-  torch.testing.assert_close(out.cpu(), model(history, command), atol=1e-4, rtol=0)
+  torch.testing.assert_close(loaded(history, command), model(history, command))
 
 
 def test_metadata_round_trip(model, dataset, tmp_path):

@@ -111,3 +111,13 @@ def test_symmetry_loss_reduces_symmetry_error(runs):
     runs["sym"].metrics["upper_body_rmse"]["predictor"]
     < 2 * (runs["plain"].metrics["upper_body_rmse"]["predictor"])
   )
+
+
+def test_single_clip_trains_without_held_out_data(dataset, tmp_path, short_cfg):
+  one = dataset.select_clips(["clip_00"])
+  result = train(one, tmp_path, short_cfg(updates=5), progress=False)
+  assert result.val_clips == ()
+  training = load_predictor(result.predictor_path).metadata["training"]
+  assert training["metrics_split"] == "train"
+  assert result.metrics["clips"] == ["clip_00"]
+  assert "held-out clips: none" in result.model_card_path.read_text()

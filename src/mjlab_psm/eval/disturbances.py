@@ -68,7 +68,7 @@ def push(kind: str, time_s: float, direction_deg: float, impulse: float) -> Dist
 def standard_schedule(
   start_s: float,
   end_s: float,
-  impulse: float = 20.0,
+  impulse: float = 40.0,
   first_s: float = 1.0,
   spacing_s: float = 1.8,
 ) -> tuple[Disturbance, ...]:
@@ -99,13 +99,14 @@ class EnvelopeGrid:
 
   @staticmethod
   def full() -> EnvelopeGrid:
+    """Up to 150 N s (4.5 m/s on the G1): the stock policy's limit is ~100 N s."""
     return EnvelopeGrid(
-      tuple(45.0 * i for i in range(8)), (10.0, 20.0, 30.0, 40.0, 50.0)
+      tuple(45.0 * i for i in range(8)), (30.0, 60.0, 90.0, 120.0, 150.0)
     )
 
   @staticmethod
   def small() -> EnvelopeGrid:
-    return EnvelopeGrid((0.0, 90.0), (20.0, 60.0))
+    return EnvelopeGrid((0.0, 90.0), (30.0, 120.0))
 
   def cells(self) -> list[tuple[int, int]]:
     """(direction index, impulse index) of every cell."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 from mjlab.entity import Entity
 from mjlab.envs import ManagerBasedRlEnv, ManagerBasedRlEnvCfg
@@ -21,6 +22,7 @@ from mjlab.rl import RslRlVecEnvWrapper
 from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg
 from mjlab.tasks.velocity.mdp import UniformVelocityCommandCfg
 
+from mjlab_psm.features.layout import FPS
 from mjlab_psm.robots import G1, RobotSpec
 
 TWIST = "twist"
@@ -38,10 +40,10 @@ class CommandLimits:
   lin_vel_y: tuple[float, float]
   ang_vel_z: tuple[float, float]
 
-  def clamp(self, twist: torch.Tensor) -> torch.Tensor:
-    lo = torch.tensor([self.lin_vel_x[0], self.lin_vel_y[0], self.ang_vel_z[0]])
-    hi = torch.tensor([self.lin_vel_x[1], self.lin_vel_y[1], self.ang_vel_z[1]])
-    return torch.clamp(twist, lo.to(twist), hi.to(twist))
+  def clamp(self, twist: np.ndarray) -> np.ndarray:
+    """(T, 3) twists clipped to the limits, axis by axis."""
+    lo, hi = np.array([self.lin_vel_x, self.lin_vel_y, self.ang_vel_z]).T
+    return np.clip(twist, lo, hi)
 
 
 def check_task(task: str) -> None:
@@ -90,6 +92,9 @@ class EvalEnv:
     self.task = task
     self.agent_cfg = load_rl_cfg(task)
     self.env = ManagerBasedRlEnv(cfg=cfg, device=device)
+    if abs(1.0 / self.env.step_dt - FPS) > 1e-6:
+      self.env.close()
+      raise EvalError(f"task {task!r} runs at {1 / self.env.step_dt:g} Hz, not {FPS:g}")
     self.vec = RslRlVecEnvWrapper(self.env, clip_actions=self.agent_cfg.clip_actions)
     self.robot: Entity = self.env.scene["robot"]
     self.twist = self.env.command_manager.get_term(TWIST)

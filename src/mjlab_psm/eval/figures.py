@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 COLORS = plt.get_cmap("tab10").colors
 
@@ -30,27 +31,55 @@ def write_figures(policies: dict[str, dict], out: Path) -> list[Path]:
   return paths
 
 
-def _bars(ax, groups: list[str], policies: dict[str, dict], get, log: bool = False):
-  """Grouped bars of get(policy entry, group) -> {"mean", "std"} (or None)."""
+def _bars(
+  ax,
+  groups: list[str],
+  policies: dict[str, dict],
+  get,
+  log: bool = False,
+  value_fmt: str | None = None,
+):
+  """Grouped bars of get(policy entry, group) -> {"mean", "std"} or None ("n/a");
+  `value_fmt` also prints each mean above its bar."""
   width = 0.8 / max(len(policies), 1)
-  x = np.arange(len(groups))
   for k, (name, entry) in enumerate(policies.items()):
+    x = np.arange(len(groups)) + (k - (len(policies) - 1) / 2) * width
     stats = [get(entry, g) or {} for g in groups]
     mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
     std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
     lower = np.minimum(std, 0.95 * mean) if log else std
-    ax.bar(
-      x + (k - (len(policies) - 1) / 2) * width,
+    color = COLORS[k % len(COLORS)]
+    bars = ax.bar(
+      x,
       mean,
       width,
       yerr=np.stack([np.nan_to_num(lower), std]),
       capsize=2,
-      color=COLORS[k % len(COLORS)],
+      color=color,
       label=name,
     )
-  ax.set_xticks(x, [g.replace("/", "\n") for g in groups])
+    if value_fmt:
+      labels = ["" if np.isnan(m) else value_fmt.format(m) for m in mean]
+      ax.bar_label(bars, labels=labels, fontsize=7, padding=2)
+    for xi in x[np.isnan(mean)]:
+      ax.annotate(
+        "n/a",
+        (xi, 0),
+        xycoords=("data", "axes fraction"),
+        xytext=(0, 3),
+        textcoords="offset points",
+        ha="center",
+        fontsize=7,
+        color=color,
+      )
+  ax.set_xticks(np.arange(len(groups)), [g.replace("/", "\n") for g in groups])
+  ax.set_xlim(-0.5, len(groups) - 0.5)
   if log:
     ax.set_yscale("log")
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_formatter(plain)
+    ax.tick_params(axis="y", which="minor", labelsize=7)
   ax.grid(axis="y", alpha=0.3, which="both")
   ax.set_axisbelow(True)
 
@@ -96,35 +125,39 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
   kinds = list(
     dict.fromkeys(k for p in policies.values() for k in p["per_disturbance"])
   )
-  fig, axes = plt.subplots(1, 2, figsize=(max(8.0, 2.4 * len(kinds) + 2), 4.2))
+  groups = ["all"] + kinds
+
+  def entry(e: dict, g: str) -> dict | None:
+    return e if g == "all" else e["per_disturbance"].get(g)
+
+  fig, axes = plt.subplots(2, 1, figsize=(max(6.0, 1.4 * len(groups) + 2), 7.0))
   _bars(
     axes[0],
-    kinds,
+    groups,
     policies,
-    lambda e, g: e["per_disturbance"].get(g, {}).get("fall_rate"),
+    lambda e, g: (entry(e, g) or {}).get("fall_rate"),
+    value_fmt="{:.0f}",
   )
   axes[0].set_ylabel("fall rate (%)")
   axes[0].set_ylim(0, 105)
-  _bars(
-    axes[1], kinds, policies, lambda e, g: e["per_disturbance"].get(g, {}).get("t_vel")
-  )
-  axes[1].set_ylabel("T_vel (s), recovered only")
+  _bars(axes[1], groups, policies, lambda e, g: (entry(e, g) or {}).get("t_vel"))
+  axes[1].set_ylabel("T_vel (s), recovered events")
   width = 0.8 / max(len(policies), 1)
-  for k, entry in enumerate(policies.values()):
-    for i, g in enumerate(kinds):
-      d = entry["per_disturbance"].get(g)
-      if d:
-        x = i + (k - (len(policies) - 1) / 2) * width
+  for k, e in enumerate(policies.values()):
+    for i, g in enumerate(groups):
+      d = entry(e, g)
+      if d and d["disturbances"]:
         axes[1].annotate(
           f"{d['recovered']}/{d['disturbances']}",
-          (x, 0),
-          xytext=(0, 2),
+          (i + (k - (len(policies) - 1) / 2) * width, 1),
+          xycoords=("data", "axes fraction"),
+          xytext=(0, -10),
           textcoords="offset points",
           ha="center",
           fontsize=7,
         )
   axes[0].legend(loc="upper right", fontsize=8)
-  axes[0].set_title("Falls per disturbance")
+  axes[0].set_title("Falls ('all': share of disturbed rollouts)")
   axes[1].set_title("Recovery time (labels: recovered / events)")
   fig.tight_layout()
   fig.savefig(path, dpi=120)
@@ -134,9 +167,11 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
 
 def _envelope(policies: dict[str, dict], path: Path) -> Path:
   n = len(policies)
-  fig, axes = plt.subplots(1, n, figsize=(3.8 * n + 1.2, 3.6), squeeze=False)
+  fig, axes = plt.subplots(
+    1, n, figsize=(3.6 * n + 1.4, 3.8), squeeze=False, layout="constrained"
+  )
   image = None
-  for ax, (name, entry) in zip(axes[0], policies.items(), strict=True):
+  for k, (ax, (name, entry)) in enumerate(zip(axes[0], policies.items(), strict=True)):
     env = entry["envelope"]
     grid = np.asarray(env["survival"]).T
     image = ax.imshow(
@@ -148,13 +183,15 @@ def _envelope(policies: dict[str, dict], path: Path) -> Path:
     ax.set_yticks(
       range(len(env["impulses_ns"])), [f"{j:g}" for j in env["impulses_ns"]]
     )
-    ax.set_xlabel("push direction (deg, 0 = forward, 90 = left)")
-    ax.set_ylabel("impulse (N s)")
+    ax.set_xlabel("direction (deg; 0 fwd, 90 left)")
+    if k == 0:
+      ax.set_ylabel("impulse (N s)")
     ax.set_title(name)
     for (j, i), v in np.ndenumerate(grid):
-      ax.text(i, j, f"{v:.0f}", ha="center", va="center", fontsize=8)
+      color = "white" if v < 20 or v > 80 else "black"
+      ax.text(i, j, f"{v:.0f}", ha="center", va="center", fontsize=9, color=color)
   fig.colorbar(image, ax=axes[0].tolist(), label="survival (%)")
-  fig.suptitle("Push envelope while walking forward", x=0.45)
-  fig.savefig(path, dpi=120, bbox_inches="tight")
+  fig.suptitle("Push envelope while walking forward")
+  fig.savefig(path, dpi=120)
   plt.close(fig)
   return path

@@ -12,7 +12,8 @@
   planar error first drops below `eps` and stays below it for `hold` steps.
   The search ends at the next disturbance (or the trajectory's end); an event
   whose window ends first is censored, one during which the robot falls is a
-  fall (and has no T_vel).
+  fall (with neither T_vel nor post-disturbance error). The post-disturbance
+  error is the mean planar error over `post` steps from the disturbance.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from mjlab.utils.lab_api.string import resolve_matching_names_values
 
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.rollout import Rollouts
-from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, duty_cycle, foot_contact
+from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, duty_cycle
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.features.step import target_step
 from mjlab_psm.robots import G1, RobotSpec
@@ -59,21 +60,10 @@ def target_features(
 ) -> np.ndarray:
   """(N, T, 25) target features of every frame, as the clips' are computed."""
   rule = rule or ContactRule()
-  t = {
-    k: torch.from_numpy(getattr(r, k))
-    for k in ("joint_pos", "root_pos", "root_quat", "foot_pos", "foot_quat")
-  }
-  contact = foot_contact(t["foot_pos"], FPS, rule)
-  duty = duty_cycle(contact, rule.duty_window)
-  out = target_step(
-    FeatureLayout.from_robot(robot),
-    t["joint_pos"],
-    t["root_pos"],
-    t["root_quat"],
-    t["foot_pos"],
-    t["foot_quat"],
-    duty,
-  )
+  names = ("joint_pos", "root_pos", "root_quat", "foot_pos", "foot_quat")
+  poses = [torch.from_numpy(getattr(r, k)) for k in names]
+  duty = duty_cycle(torch.from_numpy(r.contact(rule)), rule.duty_window)
+  out = target_step(FeatureLayout.from_robot(robot), *poses, duty)
   return out.numpy().astype(np.float64)
 
 
@@ -104,7 +94,7 @@ class Recovery:
   t_vel: float
   """Seconds to recover; NaN unless recovered."""
   post_error: float
-  """Mean planar error (m/s) over the `post` steps after the event (before a fall)."""
+  """Mean planar error (m/s) over the `post` steps after the event; NaN if it fell."""
 
 
 def recovery(
@@ -118,11 +108,12 @@ def recovery(
   dt: float = 1.0 / FPS,
 ) -> Recovery:
   """Recovery after a disturbance at `start` within [start, stop) (module doc)."""
-  end = stop if fall_step < 0 else min(stop, fall_step)
-  window = err[start:end]
-  post_error = float(window[:post].mean()) if len(window) else float("nan")
   if 0 <= fall_step < stop:
-    return Recovery("fell", float("nan"), post_error)
+    return Recovery("fell", float("nan"), float("nan"))
+  window = err[start:stop]
+  if len(window) < hold:
+    return Recovery("censored", float("nan"), float("nan"))
+  post_error = float(window[:post].mean())
   below = window < eps
   runs = np.convolve(below.astype(np.int64), np.ones(hold, dtype=np.int64), "valid")
   hits = np.flatnonzero(runs == hold)

@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+import onnxruntime as ort
 import torch
 import yaml
 from mjlab.rl import MjlabOnPolicyRunner
@@ -78,8 +79,6 @@ def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:
 
 
 def _onnx_policy(spec: PolicySpec, env: EvalEnv, dims, groups: list[str]) -> Policy:
-  import onnxruntime as ort
-
   providers = ["CPUExecutionProvider"]
   if env.device.startswith("cuda"):
     providers.insert(0, "CUDAExecutionProvider")
@@ -105,15 +104,12 @@ def _check_input(
     return
   terms = ", ".join(f"{n} {d}" for n, d in dims)
   likely = trained_tasks(spec.path) if spec.path else []
-  hint = (
-    f"it looks trained on {' or '.join(likely)}"
-    if likely
-    else "give the task it was trained on"
-  )
+  hint = f"it looks trained on {' or '.join(likely)}" if likely else "give its task"
+  task = likely[0] if len(likely) == 1 else "TASK"
   raise EvalError(
     f"policy {spec.name!r} ({spec.path.name}) takes {size} observations but task "
     f"{spec.task!r} gives its actor {total} ({terms}); {hint}: "
-    f"--policy {spec.name}=TASK:{spec.path}"
+    f"--policy {spec.name}={task}:{spec.path}"
   )
 
 
@@ -140,10 +136,8 @@ def trained_tasks(path: Path) -> list[str]:
 
 def _trained_terms(path: Path) -> tuple[list[str] | None, str | None]:
   if path.suffix == ".onnx":
-    import onnx
-
-    meta = {p.key: p.value for p in onnx.load(str(path)).metadata_props}
-    names = meta.get("observation_names")
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    names = sess.get_modelmeta().custom_metadata_map.get("observation_names")
     return (names.split(",") if names else None), None
   for folder in (path.parent / "params", path.parent):
     env_yaml, agent_yaml = folder / "env.yaml", folder / "agent.yaml"

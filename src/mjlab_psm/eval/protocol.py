@@ -19,7 +19,6 @@ from dataclasses import asdict, dataclass
 from typing import Literal
 
 import numpy as np
-import torch
 
 from mjlab_psm.eval.disturbances import EnvelopeGrid, push, standard_schedule
 from mjlab_psm.eval.env import CommandLimits
@@ -45,10 +44,11 @@ class ProtocolCfg:
   warmup_s: float = 1.0
   seeds: int = 2
   """Replicas of every trajectory (independent reset and randomisation draws)."""
-  push_impulse: float = 20.0
-  """Impulse (N s) of the scheduled pushes (0.6 m/s on the 33.3 kg G1)."""
+  push_impulse: float = 40.0
+  """Impulse (N s) of the scheduled pushes: 1.2 m/s on the 33.3 kg G1, about
+  twice the largest training push."""
   envelope: Literal["full", "small", "none"] = "full"
-  """Push-envelope grid: 8 directions x 5 impulses, 2 x 2, or none."""
+  """Push-envelope grid: 8 directions x 5 impulses (30-150 N s), 2 x 2, or none."""
   envelope_speed: float = 0.5
   """Forward command (m/s) while the envelope pushes land."""
   envelope_push_s: float = 1.0
@@ -80,12 +80,13 @@ class Trial:
 def plan(
   schedules: Sequence[Schedule], cfg: ProtocolCfg, limits: CommandLimits
 ) -> list[Trial]:
+  """Nominal and disturbed trials of every schedule, then the envelope's."""
   warm = round(cfg.warmup_s * FPS)
   end_s = cfg.warmup_s + cfg.duration_s
   pushes = standard_schedule(cfg.warmup_s, end_s, cfg.push_impulse)
   trials = []
   for s in schedules:
-    twist = _with_warmup(limits.clamp(torch.as_tensor(s.twist)).numpy(), warm)
+    twist = _with_warmup(limits.clamp(s.twist), warm)
     scenario = f"{'clip' if s.reference is not None else 'scripted'}/{s.kind}"
     for r in range(cfg.seeds):
       trials.append(
@@ -96,7 +97,7 @@ def plan(
   if grid is not None:
     steps = round((cfg.envelope_push_s + cfg.envelope_watch_s) * FPS)
     forward = np.tile([cfg.envelope_speed, 0.0, 0.0], (steps, 1))
-    twist = _with_warmup(limits.clamp(torch.as_tensor(forward)).numpy(), warm)
+    twist = _with_warmup(limits.clamp(forward), warm)
     t_push = cfg.warmup_s + cfg.envelope_push_s
     for i, j in grid.cells():
       d, imp = grid.directions[i], grid.impulses[j]
@@ -110,9 +111,9 @@ def plan(
 
 
 def _grid(kind: str) -> EnvelopeGrid | None:
-  return {"full": EnvelopeGrid.full, "small": EnvelopeGrid.small}.get(
-    kind, lambda: None
-  )()
+  if kind == "none":
+    return None
+  return EnvelopeGrid.full() if kind == "full" else EnvelopeGrid.small()
 
 
 def _with_warmup(twist: np.ndarray, steps: int) -> np.ndarray:

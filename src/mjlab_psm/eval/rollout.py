@@ -27,6 +27,8 @@ from mjlab_psm.eval.disturbances import Disturbance, apply_disturbances
 from mjlab_psm.eval.env import EvalEnv
 from mjlab_psm.eval.policies import Policy
 from mjlab_psm.features.frames import yaw_frame_twist
+from mjlab_psm.features.gait import ContactRule, foot_contact
+from mjlab_psm.features.layout import FPS
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,7 @@ class Rollouts:
   root_quat: np.ndarray
   """(N, T, 4) wxyz."""
   foot_pos: np.ndarray
-  """(N, T, 2, 3) sole sites (left, right), world frame."""
+  """(N, T, 2, 3) sole sites (left, right), world frame; `contact()` from them."""
   foot_quat: np.ndarray
   length: np.ndarray
   """(N,) steps of each trajectory."""
@@ -61,11 +63,10 @@ class Rollouts:
   def fell(self) -> np.ndarray:
     return self.fall_step >= 0
 
-  def valid(self) -> np.ndarray:
-    """(N, T) frames before the end and before any fall."""
-    k = np.arange(self.command.shape[1])
-    end = np.where(self.fell, self.fall_step, self.length)
-    return k[None] < end[:, None]
+  def contact(self, rule: ContactRule | None = None) -> np.ndarray:
+    """(N, T, 2) foot contacts by the features' kinematic rule (as on clips)."""
+    pos = torch.from_numpy(self.foot_pos)
+    return foot_contact(pos, FPS, rule or ContactRule()).numpy()
 
 
 def run_rollouts(

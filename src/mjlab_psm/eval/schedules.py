@@ -11,15 +11,16 @@ Two sources:
   accelerate-decelerate, with no reference (no style DTW is computed for them).
 
 A clip window is classed by its dominant motion: the largest of
-|mean vx| / 0.8 m/s (forward), rms vy / 0.3 m/s (lateral), rms wz / 0.8 rad/s
-(turn) and std vx / 0.3 m/s (accel_decel); the scales are typical magnitudes
-of each motion in the LAFAN1 walks, so a score of 1 means "clearly present".
+|mean vx| / 0.8 m/s (forward), rms vy / 0.3 m/s (lateral), rms wz / 0.5 rad/s
+(turn) and std vx / 0.3 m/s (accel_decel): a score of 1 means the motion is
+clearly there (0.5 rad/s is the yaw-rate range the velocity tasks train on).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from itertools import islice
 
 import numpy as np
 
@@ -33,7 +34,7 @@ from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
 from mjlab_psm.robots import G1, RobotSpec
 
 KINDS = ("forward", "lateral", "turn", "accel_decel")
-CLASS_SCALES = {"forward": 0.8, "lateral": 0.3, "turn": 0.8, "accel_decel": 0.3}
+CLASS_SCALES = {"forward": 0.8, "lateral": 0.3, "turn": 0.5, "accel_decel": 0.3}
 """Divisors of the dominant-motion scores (m/s, m/s, rad/s, m/s)."""
 
 
@@ -50,10 +51,6 @@ class Schedule:
   """(T, 25) target features of the source clip slice (17 upper, 8 gait)."""
   source: str = "scripted"
   """Where u(t) came from: `<clip segment>[start:stop]` (frames) or 'scripted'."""
-
-  @property
-  def num_steps(self) -> int:
-    return self.twist.shape[0]
 
 
 def classify(twist: np.ndarray) -> str:
@@ -76,35 +73,36 @@ def clip_schedules(
   robot: RobotSpec = G1,
 ) -> list[Schedule]:
   """Windows of `window_s` of every clip's walking, at most `max_windows` per clip."""
-  walking = walking or WalkingFilterCfg()
   kin = RobotKinematics(robot)
-  layout = FeatureLayout.from_robot(robot)
-  n = round(window_s * FPS)
   out: list[Schedule] = []
   for clip in clips:
-    clip = resample(clip, FPS)
-    count = 0
-    for seg in walking_segments(clip, walking, robot):
-      if seg.num_frames < n or (max_windows is not None and count >= max_windows):
-        continue
-      feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
-      twist = feats.command[:, :3].numpy().astype(np.float64)
-      target = feats.target.numpy().astype(np.float64)
-      for start in range(0, seg.num_frames - n + 1, n):
-        if max_windows is not None and count >= max_windows:
-          break
-        window = twist[start : start + n]
-        out.append(
-          Schedule(
-            name=f"{seg.name}_w{start // n}",
-            kind=classify(window),
-            twist=window,
-            reference=target[start : start + n],
-            source=f"{seg.name}[{start}:{start + n}]",
-          )
-        )
-        count += 1
+    windows = _windows(
+      resample(clip, FPS), round(window_s * FPS), walking or WalkingFilterCfg(), kin
+    )
+    out += islice(windows, max_windows)
   return out
+
+
+def _windows(
+  clip: Clip, n: int, walking: WalkingFilterCfg, kin: RobotKinematics
+) -> Iterator[Schedule]:
+  """Consecutive n-frame windows of each walking segment (features computed lazily)."""
+  layout = FeatureLayout.from_robot(kin.robot)
+  for seg in walking_segments(clip, walking, kin.robot):
+    if seg.num_frames < n:
+      continue
+    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
+    twist = feats.command[:, :3].numpy().astype(np.float64)
+    target = feats.target.numpy().astype(np.float64)
+    for start in range(0, seg.num_frames - n + 1, n):
+      window = twist[start : start + n]
+      yield Schedule(
+        name=f"{seg.name}_w{start // n}",
+        kind=classify(window),
+        twist=window,
+        reference=target[start : start + n],
+        source=f"{seg.name}[{start}:{start + n}]",
+      )
 
 
 def scripted_schedules(duration_s: float = 10.0) -> list[Schedule]:
@@ -118,14 +116,14 @@ def scripted_schedules(duration_s: float = 10.0) -> list[Schedule]:
     Schedule("scripted_forward", "forward", forward),
     Schedule("scripted_lateral", "lateral", lateral),
     Schedule(
-      "scripted_turn", "turn", np.stack([np.full_like(t, 0.6), zero, _turns(t)], -1)
+      "scripted_turn", "turn", np.stack([np.full_like(t, 0.5), zero, _turns(t)], -1)
     ),
     Schedule("scripted_accel_decel", "accel_decel", accel),
   ]
 
 
 def _turns(t: np.ndarray, rate: float = 0.5, straight_s: float = 1.5) -> np.ndarray:
-  """Yaw rate of alternating 90 degree heading changes: straight, left, straight, right."""
+  """Yaw rate of alternating 90 degree turns: straight, left, straight, right."""
   turn_s = (np.pi / 2) / rate
   period = 2 * (straight_s + turn_s)
   phase = np.mod(t, period)

@@ -31,7 +31,10 @@ from mjlab.utils.lab_api.string import resolve_matching_names_values
 
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
-from mjlab_psm.motion import CONTROL_FPS, Clip, load_clip, write_tracking_npz
+from mjlab_psm.motion.clip import Clip
+from mjlab_psm.motion.ingest import CONTROL_FPS
+from mjlab_psm.motion.load import load_clip
+from mjlab_psm.motion.npz import write_tracking_npz
 from mjlab_psm.robots import ROBOTS, RobotSpec
 
 if TYPE_CHECKING:

@@ -45,9 +45,12 @@ class MotionPredictor(nn.Module):
   returns raw targets (B, horizon, 25); normalisation stats are buffers, so the
   exported file is self-contained. Training works on `forward_normalized`.
 
-  The GRU runs through `torch.gru` on an explicit parameter list, not through
-  `nn.GRU`: a scripted `nn.GRU` keeps a stale list of its weights, so a loaded
-  module moved with `.to(device)` would still compute with the old tensors.
+  The GRU is a stack of one-layer `nn.GRU`s. Eagerly they run as usual (with
+  cuDNN's flattened weights on GPU); scripted, each runs through `torch.gru` on
+  its weights read at call time, because a scripted `nn.GRU` keeps a stale list
+  of its weights and a loaded module moved with `.to(device)` would still
+  compute with the old tensors. On GPU the scripted path therefore lets cuDNN
+  compact the (small) weights on each call, and warns once that it does.
   """
 
   def __init__(
@@ -63,10 +66,14 @@ class MotionPredictor(nn.Module):
     self.command_dim = cfg.command_dim
     self.target_dim = cfg.target_dim
     self.gru_hidden = cfg.gru_hidden
-    self.gru_layers = cfg.gru_layers
-    gru = nn.GRU(cfg.gru_input_dim, cfg.gru_hidden, cfg.gru_layers, batch_first=True)
-    self.gru_weights = nn.ParameterList(
-      [getattr(gru, name) for name in gru._flat_weights_names]
+    self.gru = nn.ModuleList(
+      nn.GRU(
+        cfg.gru_input_dim if i == 0 else cfg.gru_hidden,
+        cfg.gru_hidden,
+        1,
+        batch_first=True,
+      )
+      for i in range(cfg.gru_layers)
     )
     layers: list[nn.Module] = []
     width = cfg.gru_hidden + 2 * cfg.velocity_dim + cfg.command_dim
@@ -102,18 +109,20 @@ class MotionPredictor(nn.Module):
 
   def forward_normalized(self, history: Tensor, command: Tensor) -> Tensor:
     """Normalised history and command -> normalised targets (B, horizon, target_dim)."""
-    weights = [w for w in self.gru_weights]
-    h0 = torch.zeros(
-      self.gru_layers,
-      history.shape[0],
-      self.gru_hidden,
-      dtype=history.dtype,
-      device=history.device,
-    )
-    gru_in = history[..., : self.gru_input_dim]
-    _, h = torch.gru(
-      gru_in, h0, weights, True, self.gru_layers, 0.0, False, False, True
-    )
+    x = history[..., : self.gru_input_dim]
+    h0 = torch.zeros(1, x.shape[0], self.gru_hidden, dtype=x.dtype, device=x.device)
+    h = h0
+    for layer in self.gru:
+      if torch.jit.is_scripting():
+        weights = [
+          layer.weight_ih_l0,
+          layer.weight_hh_l0,
+          layer.bias_ih_l0,
+          layer.bias_hh_l0,
+        ]
+        x, h = torch.gru(x, h0, weights, True, 1, 0.0, self.training, False, True)
+      else:
+        x, h = layer(x, h0)
     vel = history[..., self.gru_input_dim :]
     features = torch.cat([h[-1], vel.mean(dim=1), vel[:, -1], command], dim=-1)
     return self.head(features).view(-1, self.horizon, self.target_dim)

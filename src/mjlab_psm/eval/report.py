@@ -1,0 +1,225 @@
+"""`mjlab-psm eval`: run the protocol for each policy and write the report.
+
+Writes into `out`: metrics.json, report.md (tables) and the figures of
+`mjlab_psm.eval.figures`. metrics.json is {"protocol": settings, "policies":
+{name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
+measured), over trajectories and replicas, except rates, whose mean and std
+are over replicas of each replica's rate. An entry holds:
+- upper_body_dtw, gait_dtw: nominal clip trajectories that did not fall;
+- velocity_rmse (m/s, planar), yaw_rate_rmse: nominal trajectories, idem;
+- fall_rate (%): disturbed trajectories; nominal_fall_rate: nominal ones;
+- t_vel (s), post_disturbance_velocity_error: disturbance events, with the
+  counts of events reached, recovered, censored and fell;
+- per_scenario, per_disturbance, envelope (survival % over direction x
+  impulse) and every trajectory's row.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+from mjlab_psm.eval.env import EvalEnv, EvalError, eval_env_cfg
+from mjlab_psm.eval.figures import write_figures
+from mjlab_psm.eval.metrics import StyleSigmas
+from mjlab_psm.eval.policies import PolicySpec, load_policy
+from mjlab_psm.eval.protocol import ProtocolCfg, measure, plan
+from mjlab_psm.eval.rollout import run_rollouts
+from mjlab_psm.eval.schedules import Schedule, clip_schedules, scripted_schedules
+from mjlab_psm.motion.load import load_clip, load_clips
+
+
+def load_schedules(
+  clips: Path,
+  names: Sequence[str],
+  duration_s: float,
+  max_windows: int | None,
+  scripted: bool,
+) -> list[Schedule]:
+  """Clip windows of `clips` (a file, or the named stems of a directory) and,
+  if `scripted`, the scripted schedules."""
+  if clips.is_file():
+    loaded = [load_clip(clips)]
+  else:
+    loaded = [c for c in load_clips(clips) if not names or c.name in names]
+    missing = set(names) - {c.name for c in loaded}
+    if missing:
+      raise FileNotFoundError(f"{clips}: no clip named {', '.join(sorted(missing))}")
+  out = clip_schedules(loaded, duration_s, max_windows)
+  if not out:
+    raise EvalError(
+      f"no walking segment of {duration_s:g} s in {', '.join(c.name for c in loaded)}"
+    )
+  return out + (scripted_schedules(duration_s) if scripted else [])
+
+
+def evaluate(
+  policies: Sequence[str],
+  schedules: Sequence[Schedule],
+  cfg: ProtocolCfg,
+  device: str = "cpu",
+  num_envs: int = 64,
+  seed: int = 0,
+  progress: bool = True,
+) -> dict:
+  """metrics.json's content for every `NAME=[TASK:]PATH` policy."""
+  specs = [PolicySpec.parse(p) for p in policies]
+  names = [s.name for s in specs]
+  if len(set(names)) != len(names):
+    raise EvalError(f"policy names must differ: {names}")
+  sigmas = StyleSigmas.from_style()
+  out = {}
+  for spec in specs:
+    # The plan needs the task's command limits, the env its number of trials.
+    trials = plan(schedules, cfg, eval_env_cfg(spec.task, 1, seed)[1])
+    env = None
+    try:
+      env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed)
+      policy = load_policy(spec, env)
+      rollouts = run_rollouts(
+        env,
+        policy,
+        [t.spec for t in trials],
+        seed,
+        cfg.fall_height,
+        progress=spec.name if progress else None,
+      )
+    finally:
+      if env is not None:
+        env.close()
+    out[spec.name] = {
+      "task": spec.task,
+      "policy": str(spec.path) if spec.path else "zero",
+      **measure(trials, rollouts, cfg, sigmas),
+    }
+  return {"protocol": {**asdict(cfg), "device": device, "seed": seed}, "policies": out}
+
+
+def run_report(
+  policies: Sequence[str],
+  clips: Path,
+  out: Path,
+  cfg: ProtocolCfg,
+  clip_names: Sequence[str] = (),
+  max_windows: int | None = None,
+  scripted: bool = True,
+  device: str = "cpu",
+  num_envs: int = 64,
+  seed: int = 0,
+  progress: bool = True,
+) -> list[Path]:
+  """Schedules, rollouts, metrics and report in one call (the CLI's)."""
+  if not clips.exists():
+    raise FileNotFoundError(f"--clips {clips}: no such file or directory")
+  for p in policies:
+    PolicySpec.parse(p)
+  schedules = load_schedules(clips, clip_names, cfg.duration_s, max_windows, scripted)
+  metrics = evaluate(policies, schedules, cfg, device, num_envs, seed, progress)
+  paths = write_report(metrics, out)
+  print(markdown(metrics, []))
+  print("wrote " + ", ".join(str(p) for p in paths))
+  return paths
+
+
+def write_report(metrics: dict, out: Path) -> list[Path]:
+  """metrics.json, report.md and the figures; returns the paths written."""
+  out.mkdir(parents=True, exist_ok=True)
+  path = out / "metrics.json"
+  tmp = path.with_suffix(".json.tmp")
+  tmp.write_text(json.dumps(metrics, indent=1, allow_nan=False))
+  os.replace(tmp, path)
+  figures = write_figures(metrics["policies"], out)
+  md = out / "report.md"
+  md.write_text(markdown(metrics, [f.name for f in figures]))
+  return [path, md, *figures]
+
+
+def _pm(s: dict | None, digits: int = 3) -> str:
+  if not s or s.get("mean") is None:
+    return "n/a"
+  return f"{s['mean']:.{digits}f} ± {s['std']:.{digits}f}"
+
+
+def markdown(metrics: dict, figures: Sequence[str]) -> str:
+  p = metrics["protocol"]
+  pol = metrics["policies"]
+  lines = [
+    "# PSM evaluation",
+    "",
+    f"Schedules of {p['duration_s']:g} s after a {p['warmup_s']:g} s warm-up, "
+    f"{p['seeds']} replica(s) each, device {p['device']}. DTW: sigma-normalised "
+    "squared error per frame along the best alignment (1 = about one sigma), clip "
+    "schedules only. Fall rate: disturbed rollouts (pushes of "
+    f"{p['push_impulse']:g} N s and a kick). T_vel: time until the planar velocity "
+    f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s.",
+    "",
+    "| policy | task | upper-body DTW | gait DTW | velocity RMSE (m/s) "
+    "| fall rate (%) | nominal falls (%) | T_vel (s) | recovered / censored / fell |",
+    "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+  ]
+  for name, e in pol.items():
+    lines.append(
+      f"| {name} | {e['task']} | {_pm(e['upper_body_dtw'])} | {_pm(e['gait_dtw'])} "
+      f"| {_pm(e['velocity_rmse'])} | {_pm(e['fall_rate'], 1)} "
+      f"| {_pm(e['nominal_fall_rate'], 1)} | {_pm(e['t_vel'], 2)} "
+      f"| {e['recovered']} / {e['censored']} / {e['fell']} |"
+    )
+  lines += [
+    "",
+    "## Per scenario (nominal; fall rate also disturbed)",
+    "",
+    "| scenario | policy | n | upper-body DTW | gait DTW | velocity RMSE (m/s) "
+    "| nominal falls (%) | disturbed falls (%) |",
+    "| --- | --- | --- | --- | --- | --- | --- | --- |",
+  ]
+  scenarios = sorted({s for e in pol.values() for s in e["per_scenario"]})
+  for s in scenarios:
+    for name, e in pol.items():
+      x = e["per_scenario"].get(s)
+      if x:
+        lines.append(
+          f"| {s} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
+          f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
+          f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
+        )
+  lines += [
+    "",
+    "## Per disturbance",
+    "",
+    "| disturbance | policy | events | fall rate (%) | T_vel (s) "
+    "| post-disturbance error (m/s) | recovered / censored / fell |",
+    "| --- | --- | --- | --- | --- | --- | --- |",
+  ]
+  kinds = list(dict.fromkeys(k for e in pol.values() for k in e["per_disturbance"]))
+  for k in kinds:
+    for name, e in pol.items():
+      x = e["per_disturbance"].get(k)
+      if x:
+        lines.append(
+          f"| {k} | {name} | {x['disturbances']} | {_pm(x['fall_rate'], 1)} "
+          f"| {_pm(x['t_vel'], 2)} | {_pm(x['post_disturbance_velocity_error'])} "
+          f"| {x['recovered']} / {x['censored']} / {x['fell']} |"
+        )
+  env = {n: e["envelope"] for n, e in pol.items() if e["envelope"]}
+  if env:
+    lines += [
+      "",
+      "## Push envelope (survival %, rows: impulse N s, columns: direction deg)",
+    ]
+    for name, grid in env.items():
+      lines += ["", f"**{name}**", ""]
+      lines.append(
+        "| N s \\ deg | " + " | ".join(f"{d:g}" for d in grid["directions_deg"]) + " |"
+      )
+      lines.append("| --- " * (len(grid["directions_deg"]) + 1) + "|")
+      for j, imp in enumerate(grid["impulses_ns"]):
+        row = [
+          f"{grid['survival'][i][j]:.0f}" for i in range(len(grid["directions_deg"]))
+        ]
+        lines.append(f"| {imp:g} | " + " | ".join(row) + " |")
+  if figures:
+    lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
+  return "\n".join(lines) + "\n"

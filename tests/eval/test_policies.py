@@ -1,0 +1,58 @@
+"""Policy specs, loading .pt / .onnx / zero, and the observation-size check."""
+
+import pytest
+import torch
+
+from mjlab_psm.eval.env import EvalEnv, EvalError
+from mjlab_psm.eval.policies import PolicySpec, load_policy, trained_tasks
+
+
+def test_parse(ref_policy_dir, stock_task):
+  pt = ref_policy_dir / "model_1300.pt"
+  assert PolicySpec.parse(f"a={pt}") == PolicySpec("a", "G1-Velocity-Vanilla", pt)
+  assert PolicySpec.parse(f"a={stock_task}:{pt}").task == stock_task
+  assert PolicySpec.parse("z=zero") == PolicySpec("z", "G1-Velocity-Vanilla", None)
+  with pytest.raises(EvalError, match="NAME="):
+    PolicySpec.parse(str(pt))
+  with pytest.raises(EvalError, match="unknown task 'Nope'"):
+    PolicySpec.parse(f"a=Nope:{pt}")
+  with pytest.raises(FileNotFoundError, match="no such file"):
+    PolicySpec.parse(f"a={pt.with_name('missing.pt')}")
+  with pytest.raises(EvalError, match="neither"):
+    PolicySpec.parse(f"a={ref_policy_dir / 'README.md'}")
+
+
+def test_trained_tasks_are_found_from_the_run_files(ref_policy_dir, stock_task):
+  assert trained_tasks(ref_policy_dir / "model_1300.pt") == [stock_task]
+  assert stock_task in trained_tasks(ref_policy_dir / "policy.onnx")
+
+
+def test_onnx_and_checkpoint_act_alike(stock_env, ref_policy_dir, stock_task):
+  pt = load_policy(
+    PolicySpec("pt", stock_task, ref_policy_dir / "model_1300.pt"), stock_env
+  )
+  onnx = load_policy(
+    PolicySpec("ox", stock_task, ref_policy_dir / "policy.onnx"), stock_env
+  )
+  zero = load_policy(PolicySpec("z", stock_task, None), stock_env)
+  stock_env.vec.reset()
+  obs = stock_env.vec.get_observations()
+  with torch.inference_mode():
+    a = pt(obs)
+  assert a.shape == (2, 29) and a.abs().max() > 0.01
+  torch.testing.assert_close(onnx(obs), a, atol=1e-4, rtol=1e-4)
+  assert not zero(obs).any()
+
+
+def test_an_observation_mismatch_names_the_expected_task(ref_policy_dir, stock_task):
+  env = EvalEnv("G1-Velocity-Vanilla", num_envs=1, device="cpu")
+  try:
+    spec = PolicySpec.parse(f"ref={ref_policy_dir / 'model_1300.pt'}")
+    with pytest.raises(EvalError) as err:
+      load_policy(spec, env)
+  finally:
+    env.close()
+  msg = str(err.value)
+  print(msg)
+  assert "takes 99 observations" in msg and "gives its actor 101" in msg
+  assert "foot_contact 2" in msg and f"trained on {stock_task}" in msg

@@ -1,0 +1,99 @@
+"""The protocol's bookkeeping on hand-made rollouts (no simulator).
+
+Every trajectory replays one clip segment, so rollout features equal the
+reference exactly; tracking is perfect except for a scripted 0.4 s error
+after each disturbance; one disturbed trajectory falls and one envelope cell
+always falls.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from mjlab_psm.eval.env import CommandLimits
+from mjlab_psm.eval.metrics import StyleSigmas
+from mjlab_psm.eval.protocol import ProtocolCfg, measure, plan
+from mjlab_psm.eval.rollout import Rollouts
+from mjlab_psm.eval.schedules import Schedule, scripted_schedules
+from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.features.offline import clip_features
+from mjlab_psm.motion import RobotKinematics, load_clip, resample, walking_segments
+from mjlab_psm.motion.walking import WalkingFilterCfg
+from mjlab_psm.robots import G1
+
+CFG = ProtocolCfg(duration_s=4.0, seeds=2, envelope="small")
+LIMITS = CommandLimits((-1.5, 2.0), (-1.0, 1.0), (-0.7, 0.7))
+
+
+@pytest.fixture(scope="module")
+def measured(shared_clips_dir):
+  clip = resample(load_clip(shared_clips_dir / "walk1_subject2.csv"), 50.0)
+  seg = walking_segments(clip, WalkingFilterCfg())[0].segment(0, 250)
+  kin = RobotKinematics(G1).forward(seg)
+  target = clip_features(seg, kin, FeatureLayout.from_robot(G1)).target.numpy()
+  schedules = [
+    Schedule("clip_w0", "turn", np.tile([0.5, 0.0, 0.3], (200, 1)), target[50:]),
+    scripted_schedules(4.0)[0],
+  ]
+  trials = plan(schedules, CFG, LIMITS)
+  n, t = len(trials), 250
+  command = np.stack([tr.spec.twist for tr in trials])
+  twist = command.copy()
+  fall_step = np.full(n, -1)
+  for i, tr in enumerate(trials):
+    for e in tr.spec.disturbances:
+      twist[i, e.step(50) : e.step(50) + 20, 0] += 0.5
+    if tr.group == "disturbed" and tr.scenario == "scripted/forward" and tr.replica:
+      fall_step[i] = 120
+    if tr.group == "envelope" and tr.cell == (1, 1):
+      fall_step[i] = 200
+
+  def tile(x):
+    return np.broadcast_to(x[None], (n, *x.shape)).astype(np.float32)
+
+  r = Rollouts(
+    command=command,
+    twist=twist,
+    joint_pos=tile(seg.joint_pos),
+    root_pos=tile(seg.root_pos),
+    root_quat=tile(seg.root_quat),
+    foot_pos=tile(kin.foot_pos_w),
+    foot_quat=tile(kin.foot_quat_w),
+    length=np.full(n, t),
+    fall_step=fall_step,
+  )
+  return trials, measure(trials, r, CFG, StyleSigmas.from_style())
+
+
+def test_plan(measured):
+  trials, _ = measured
+  groups = [t.group for t in trials]
+  assert groups.count("nominal") == groups.count("disturbed") == 4
+  assert groups.count("envelope") == 8
+  nominal = trials[0].spec
+  assert nominal.twist.shape == (250, 3) and not nominal.disturbances
+  # The warm-up ramps from standing; the clip's command is clamped (0.3 < 0.7).
+  np.testing.assert_allclose(nominal.twist[0], 0.0)
+  np.testing.assert_allclose(nominal.twist[50:], np.tile([0.5, 0, 0.3], (200, 1)))
+  assert [e.kind for e in trials[1].spec.disturbances] == ["push_forward"]
+
+
+def test_measure(measured):
+  _, m = measured
+  json.dumps(m, allow_nan=False)
+  assert m["upper_body_dtw"]["mean"] == pytest.approx(0.0, abs=1e-9)
+  assert m["upper_body_dtw"]["n"] == 2 and m["gait_dtw"]["n"] == 2
+  assert m["velocity_rmse"] == {"mean": 0.0, "std": 0.0, "n": 4}
+  assert m["nominal_fall_rate"]["mean"] == 0.0
+  assert m["fall_rate"] == {"mean": 25.0, "std": 25.0, "n": 4}
+  assert m["t_vel"]["mean"] == pytest.approx(0.4) and m["t_vel"]["n"] == 3
+  assert (m["recovered"], m["censored"], m["fell"]) == (3, 0, 1)
+  assert set(m["per_scenario"]) == {"clip/turn", "scripted/forward"}
+  assert m["per_scenario"]["scripted/forward"]["upper_body_dtw"]["mean"] is None
+  push = m["per_disturbance"]["push_forward"]
+  assert push["fall_rate"]["mean"] == 25.0 and push["disturbances"] == 4
+  assert push["post_disturbance_velocity_error"]["mean"] == pytest.approx(0.2)
+  env = m["envelope"]
+  assert env["directions_deg"] == [0.0, 90.0] and env["impulses_ns"] == [30.0, 120.0]
+  assert env["survival"] == [[100.0, 100.0], [100.0, 0.0]]

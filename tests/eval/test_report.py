@@ -1,0 +1,89 @@
+"""End to end through the CLI: the reference policy and the zero policy, small batch.
+
+One held-out clip window of 3 s, its pushed twin (one forward push) and a 2 x 2
+push envelope, one replica: about a minute on two CPU cores.
+"""
+
+import json
+
+import pytest
+
+from mjlab_psm.cli import main
+
+KEYS = ("upper_body_dtw", "gait_dtw", "velocity_rmse", "fall_rate", "t_vel")
+
+
+@pytest.fixture(scope="session")
+def report(tmp_path_factory, shared_clips_dir, ref_policy_dir, stock_task):
+  out = tmp_path_factory.mktemp("eval")
+  main(
+    [
+      "eval",
+      "--policy",
+      f"ref={stock_task}:{ref_policy_dir / 'model_1300.pt'}",
+      "--policy",
+      f"zero={stock_task}:zero",
+      "--clips",
+      str(shared_clips_dir),
+      "--clip-names",
+      "walk1_subject2",
+      "--out",
+      str(out),
+      "--max-windows",
+      "1",
+      "--duration-s",
+      "3",
+      "--seeds",
+      "1",
+      "--envelope",
+      "small",
+      "--no-scripted",
+      "--num-envs",
+      "6",
+    ]
+  )
+  return out, json.loads((out / "metrics.json").read_text())
+
+
+def test_report_is_written(report):
+  out, metrics = report
+  assert set(metrics["policies"]) == {"ref", "zero"}
+  for entry in metrics["policies"].values():
+    for key in KEYS:
+      assert set(entry[key]) >= {"mean", "std"}
+    assert entry["per_scenario"] and entry["envelope"]["survival"]
+  ref = metrics["policies"]["ref"]
+  assert ref["upper_body_dtw"]["mean"] > 0 and ref["gait_dtw"]["mean"] > 0
+  assert 0 < ref["velocity_rmse"]["mean"] < 0.5
+  assert list(ref["per_disturbance"]) == ["push_forward"]
+  md = (out / "report.md").read_text()
+  assert "| ref | Mjlab-Velocity-Flat-Unitree-G1 |" in md and "| zero |" in md
+  for name in ("style_velocity", "disturbances", "push_envelope"):
+    png = (out / f"{name}.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_doing_nothing_falls_far_more_often(report):
+  _, metrics = report
+  ref, zero = metrics["policies"]["ref"], metrics["policies"]["zero"]
+  print(
+    f"fall rate: ref {ref['fall_rate']['mean']}%, zero {zero['fall_rate']['mean']}%"
+  )
+  assert ref["fall_rate"]["mean"] == 0.0 and zero["fall_rate"]["mean"] == 100.0
+  # The envelope: the reference policy withstands 30 N s; zero actions nothing.
+  assert [row[0] for row in ref["envelope"]["survival"]] == [100.0, 100.0]
+  assert not any(map(any, zero["envelope"]["survival"]))
+
+
+def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
+  pt = ref_policy_dir / "model_1300.pt"
+  cases = [
+    (["--policy", f"a={pt}", "--clips", str(tmp_path / "none")], "no such file or dir"),
+    (["--policy", f"a={tmp_path / 'x.pt'}", "--clips", str(tmp_path)], "no such file"),
+    (["--policy", f"a=Nope:{pt}", "--clips", str(tmp_path)], "unknown task 'Nope'"),
+  ]
+  for args, message in cases:
+    with pytest.raises(SystemExit) as ex:
+      main(["eval", *args, "--out", str(tmp_path / "out")])
+    assert ex.value.code == 1
+    assert message in capsys.readouterr().err

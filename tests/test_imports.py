@@ -1,0 +1,45 @@
+"""Import order never breaks task registration; the predictor stays standalone.
+
+mjlab imports the packages registered under `mjlab.tasks` when it first loads,
+so whichever of our modules is imported first, mjlab may re-enter our package
+half-way; it must still register the tasks (mjlab only prints a warning).
+"""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+FIRST_IMPORTS = [
+  "mjlab",
+  "mjlab_psm.motion",
+  "mjlab_psm.features",
+  "mjlab_psm.mdp",
+  "mjlab_psm.eval",
+  "mjlab_psm.cli",
+]
+ENV = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+
+
+@pytest.mark.parametrize("module", FIRST_IMPORTS)
+def test_tasks_register_whatever_is_imported_first(module):
+  code = (
+    f"import {module}\n"
+    "from mjlab.tasks.registry import list_tasks\n"
+    "print(sorted(t for t in list_tasks() if t.startswith('G1-')))"
+  )
+  out = subprocess.run(
+    [sys.executable, "-c", code], env=ENV, capture_output=True, text=True
+  )
+  assert out.returncode == 0, out.stderr[-2000:]
+  assert "Failed to load task package" not in out.stderr, out.stderr[-2000:]
+  assert "['G1-Tracking', 'G1-Velocity-PSM', 'G1-Velocity-Vanilla']" in out.stdout
+
+
+def test_predictor_imports_no_mjlab():
+  code = "import sys, mjlab_psm.predictor; assert 'mjlab' not in sys.modules, 'mjlab imported'"
+  out = subprocess.run(
+    [sys.executable, "-c", code], env=ENV, capture_output=True, text=True
+  )
+  assert out.returncode == 0, out.stderr[-2000:]
