@@ -142,6 +142,8 @@ class PredictorEval:
   default: the predictor's training clips, looked up beside --clips."""
   json: Path | None = None
   """Write the results here as JSON."""
+  card: Path | None = None
+  """Append the results as a section to this model card (markdown)."""
 
 
 def predictor_eval(args: PredictorEval) -> None:
@@ -165,6 +167,13 @@ def predictor_eval(args: PredictorEval) -> None:
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2))
     print(f"wrote {args.json}")
+  if args.card:
+    from mjlab_psm.predictor.card import evaluation_section
+
+    clips = list(args.names) or [args.clips.name]
+    with args.card.open("a") as f:
+      f.write("\n" + evaluation_section(results, clips))
+    print(f"appended the results to {args.card}")
 
 
 @dataclass

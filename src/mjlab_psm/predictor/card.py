@@ -32,11 +32,12 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     f"- source: {data.get('source', '?')}",
     f"- training clips ({len(data.get('train_clips', []))}): "
     f"{', '.join(data.get('train_clips', [])) or '-'}",
-    f"- held-out clips: {', '.join(data.get('val_clips', [])) or 'none'}",
+    f"- validation clips (split by clip, never trained on): "
+    f"{', '.join(data.get('val_clips', [])) or 'none'}",
     f"- windows: {data.get('train_windows', '?')} train, "
-    f"{data.get('val_windows', 0)} held out",
+    f"{data.get('val_windows', 0)} validation",
     f"- minutes: {data.get('train_minutes', 0):.1f} train, "
-    f"{data.get('val_minutes', 0):.1f} held out",
+    f"{data.get('val_minutes', 0):.1f} validation",
     "",
     "## Schedule",
     "",
@@ -51,7 +52,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     f"seed {cfg.get('seed', '?')}",
     "",
   ]
-  lines += _metrics(metrics, training.get("metrics_split", "?"))
+  lines += _metrics(metrics, f"{training.get('metrics_split', '?')} split")
   return "\n".join(lines) + "\n"
 
 
@@ -61,13 +62,18 @@ def write_model_card(path: str | Path, metadata: Mapping[str, Any]) -> Path:
   return path
 
 
+def evaluation_section(results: Mapping[str, Any], clips: list[str]) -> str:
+  """Markdown for `evaluate_predictor` results on `clips`, to append to a card."""
+  return "\n".join(_metrics(results, f"evaluation on {', '.join(clips)}")) + "\n"
+
+
 def _metrics(m: Mapping[str, Any] | None, split: str) -> list[str]:
   if not m:
     return ["## Metrics", "", "not recorded"]
   base = m["baselines"]
   linear = base.get("linear")
   lines = [
-    f"## Metrics ({split} split, {m['windows']} windows)",
+    f"## Metrics ({split}, {m['windows']} windows)",
     "",
     "| | predictor | mean pose | linear |",
     "|---|---|---|---|",
