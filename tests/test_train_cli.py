@@ -26,6 +26,7 @@ def _train(task: str, cwd) -> dict:
   assert checkpoints and onnx_files, f"nothing written in {run}"
   model = onnx.load(str(onnx_files[0]))
   return {
+    "checkpoint": checkpoints[-1],
     "inputs": [(i.name, str(i.type)) for i in model.graph.input],
     "outputs": [(o.name, str(o.type)) for o in model.graph.output],
     "metadata": {p.key: p.value for p in model.metadata_props},
@@ -48,3 +49,32 @@ def test_psm_and_vanilla_export_the_same_interface(exports):
   for key in ("observation_names", "joint_names", "action_scale", "command_names"):
     assert psm["metadata"][key] == vanilla["metadata"][key], key
   assert "psm" not in json.dumps(psm["metadata"]["command_names"])
+
+
+def test_training_resumes_from_a_carried_checkpoint(exports, tmp_path):
+  """The documented continuation: `mjlab-psm train --resume-from model_N.pt`."""
+  exe = shutil.which("mjlab-psm")
+  assert exe
+  ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  cmd = [
+    exe,
+    "train",
+    "--num-envs",
+    "4",
+    "--iterations",
+    "2",
+    "--resume-from",
+    str(ckpt),
+  ]
+  out = subprocess.run(
+    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
+  )
+  assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+  assert "Loading model checkpoint" in out.stdout
+  runs = [p for p in (tmp_path / "logs" / "rsl_rl" / "g1_velocity_psm").iterdir()]
+  new = [p for p in runs if not p.name.startswith("resumed_")]
+  assert len(new) == 1
+  done = int(ckpt.stem.split("_")[1])
+  saved = sorted(p.name for p in new[0].glob("model_*.pt"))
+  assert any(int(n[6:-3]) > done for n in saved), (ckpt, saved)

@@ -48,6 +48,25 @@ class Train:
   device: str = "cpu"
   """'cpu', or 'cuda' for GPU 0 (use `mjlab train` for multi-GPU)."""
   log_root: str = "logs/rsl_rl"
+  resume_from: Path | None = None
+  """An rsl-rl checkpoint (model_N.pt, e.g. carried back from the GPU) to
+  continue from: its weights, optimiser and curriculum step counter."""
+
+
+def _stage_checkpoint(path: Path, experiment_dir: Path) -> tuple[str, str]:
+  """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
+  GPU checkpoint resumes anywhere; returns mjlab's (load_run, load_checkpoint)."""
+  import re
+
+  import torch
+
+  if not path.is_file():
+    raise FileNotFoundError(f"{path}: no such checkpoint")
+  run = f"resumed_{path.parent.name}_{path.stem}"
+  (experiment_dir / run).mkdir(parents=True, exist_ok=True)
+  state = torch.load(path, map_location="cpu", weights_only=False)
+  torch.save(state, experiment_dir / run / path.name)
+  return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
 
 
 def train(args: Train) -> None:
@@ -63,6 +82,14 @@ def train(args: Train) -> None:
   cfg = TrainConfig.from_task(args.task)
   cfg.env.scene.num_envs = args.num_envs
   cfg.agent.max_iterations = args.iterations
+  if args.resume_from is not None:
+    experiment_dir = Path(args.log_root) / cfg.agent.experiment_name
+    run, checkpoint = _stage_checkpoint(args.resume_from, experiment_dir)
+    cfg.agent.resume, cfg.agent.load_run, cfg.agent.load_checkpoint = (
+      True,
+      run,
+      checkpoint,
+    )
   gpu_ids = None if args.device == "cpu" else [0]
   launch_training(args.task, replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids))
 

@@ -120,4 +120,6 @@ def test_single_clip_trains_without_held_out_data(dataset, tmp_path, short_cfg):
   training = load_predictor(result.predictor_path).metadata["training"]
   assert training["metrics_split"] == "train"
   assert result.metrics["clips"] == ["clip_00"]
-  assert "held-out clips: none" in result.model_card_path.read_text()
+  assert "validation clips (split by clip, never trained on): none" in (
+    result.model_card_path.read_text()
+  )
