@@ -78,3 +78,18 @@ def test_normalized_mirror_matches_raw_mirror(dataset):
   torch.testing.assert_close(mirror(mirror(z)), z, atol=1e-5, rtol=0)
   # The data's means are not mirror-symmetric, so a bare permutation would be wrong.
   assert mirror.shift.abs().max() > 0.1
+
+
+def test_centered_history_ignores_static_posture(dataset):
+  """With center_history, a constant offset of the joints and feet over the
+  window (a subject's static posture) does not change the forecast."""
+  torch.manual_seed(0)
+  cfg = PredictorConfig(center_history=True)
+  model = MotionPredictor(cfg, dataset.normalization()).eval()
+  history, command = _batch(dataset)
+  shifted = history.clone()
+  shifted[..., : cfg.gru_input_dim] += torch.linspace(0.05, 0.2, cfg.gru_input_dim)
+  with torch.no_grad():
+    torch.testing.assert_close(model(shifted, command), model(history, command))
+    plain = MotionPredictor(PredictorConfig(), dataset.normalization()).eval()
+    assert not torch.allclose(plain(shifted, command), plain(history, command))

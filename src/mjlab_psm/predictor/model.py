@@ -32,6 +32,9 @@ class PredictorConfig:
   gru_hidden: int = 128
   mlp_hidden: tuple[int, ...] = (256, 256)
   gru_layers: int = 1
+  center_history: bool = False
+  """Feed the GRU each window's joints and feet minus their window mean: the
+  gait's shape without the static posture that identifies a subject."""
 
   @property
   def history_dim(self) -> int:
@@ -66,6 +69,7 @@ class MotionPredictor(nn.Module):
     self.command_dim = cfg.command_dim
     self.target_dim = cfg.target_dim
     self.gru_hidden = cfg.gru_hidden
+    self.center_history = cfg.center_history
     self.gru = nn.ModuleList(
       nn.GRU(
         cfg.gru_input_dim if i == 0 else cfg.gru_hidden,
@@ -110,6 +114,8 @@ class MotionPredictor(nn.Module):
   def forward_normalized(self, history: Tensor, command: Tensor) -> Tensor:
     """Normalised history and command -> normalised targets (B, horizon, target_dim)."""
     x = history[..., : self.gru_input_dim]
+    if self.center_history:
+      x = x - x.mean(dim=1, keepdim=True)
     h0 = torch.zeros(1, x.shape[0], self.gru_hidden, dtype=x.dtype, device=x.device)
     h = h0
     for layer in self.gru:
