@@ -1,0 +1,24 @@
+"""PSM's hyper-parameters are overridable from mjlab's train CLI (tyro)."""
+
+import mjlab
+import tyro
+from mjlab.scripts.train import TrainConfig
+
+
+def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
+  args = tyro.cli(
+    TrainConfig,
+    default=TrainConfig.from_task("G1-Velocity-PSM"),
+    config=mjlab.TYRO_FLAGS,
+    args=[
+      "--env.rewards.style_upper_body.weight", "2.0",
+      "--env.rewards.style_step_length.params.sigma", "0.2",
+      "--env.curriculum.style.params.upper_iters", "(100, 200)",
+      "--env.commands.psm.predictor-path", "my_predictor.pt",
+    ],
+  )  # fmt: skip
+  env = args.env
+  assert env.rewards["style_upper_body"].weight == 2.0
+  assert env.rewards["style_step_length"].params["sigma"] == 0.2
+  assert tuple(env.curriculum["style"].params["upper_iters"]) == (100, 200)
+  assert env.commands["psm"].predictor_path == "my_predictor.pt"
