@@ -87,3 +87,13 @@ def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
       main(["eval", *args, "--out", str(tmp_path / "out")])
     assert ex.value.code == 1
     assert message in capsys.readouterr().err
+
+
+def test_figures_when_every_policy_fell(report, tmp_path):
+  """Early checkpoints fall everywhere: no DTW to plot must not break the report."""
+  from mjlab_psm.eval.figures import write_figures
+
+  _, metrics = report
+  only_fallen = {"zero": metrics["policies"]["zero"]}
+  paths = write_figures(only_fallen, tmp_path)
+  assert paths and all(p.exists() and p.stat().st_size > 0 for p in paths)

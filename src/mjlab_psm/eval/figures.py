@@ -42,11 +42,13 @@ def _bars(
   """Grouped bars of get(policy entry, group) -> {"mean", "std"} or None ("n/a");
   `value_fmt` also prints each mean above its bar."""
   width = 0.8 / max(len(policies), 1)
+  any_positive = False
   for k, (name, entry) in enumerate(policies.items()):
     x = np.arange(len(groups)) + (k - (len(policies) - 1) / 2) * width
     stats = [get(entry, g) or {} for g in groups]
     mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
     std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
+    any_positive |= bool(np.any(mean[np.isfinite(mean)] > 0))
     lower = np.minimum(std, 0.95 * mean) if log else std
     color = COLORS[k % len(COLORS)]
     bars = ax.bar(
@@ -74,7 +76,7 @@ def _bars(
       )
   ax.set_xticks(np.arange(len(groups)), [g.replace("/", "\n") for g in groups])
   ax.set_xlim(-0.5, len(groups) - 0.5)
-  if log:
+  if log and any_positive:  # a log axis needs a positive value (all n/a: none)
     ax.set_yscale("log")
     plain = FuncFormatter(lambda v, _: f"{v:g}")
     ax.yaxis.set_major_formatter(plain)
