@@ -6,8 +6,6 @@ the simulator side): windows, channel names, mirror tables and statistics.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +23,7 @@ from mjlab_psm.features.layout import (
   FeatureLayout,
 )
 from mjlab_psm.features.offline import clip_features, windows
+from mjlab_psm.motion.atomic import atomic_open
 from mjlab_psm.motion.clip import Clip, require_length
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
@@ -122,11 +121,5 @@ def save_dataset(data: dict[str, np.ndarray], path: str | Path) -> None:
   """Write atomically, so a failed build never leaves a half-written file."""
   path = Path(path)
   path.parent.mkdir(parents=True, exist_ok=True)
-  fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
-  os.close(fd)
-  try:
-    np.savez_compressed(tmp, **data)
-    os.replace(tmp, path)
-  except BaseException:
-    Path(tmp).unlink(missing_ok=True)
-    raise
+  with atomic_open(path) as f:
+    np.savez_compressed(f, **data)

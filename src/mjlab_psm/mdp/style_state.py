@@ -104,9 +104,7 @@ class StyleState(CommandTerm):
     Reward terms run before the state advances, so they measure the present
     from the current pose plus the stored contact window.
     """
-    k = self._kinematics(slice(None))
-    window = self._window_with(slice(None), self._contact(slice(None), k["foot_pos_w"]))
-    return target_step(self.layout, **k, duty=self._duty(slice(None), window, 1))
+    return self._measure_now(slice(None), self._kinematics(slice(None)))[0]
 
   def measure_cached(self) -> torch.Tensor:
     """`measure()` once per env step, shared by all gait rewards of that step."""
@@ -140,6 +138,11 @@ class StyleState(CommandTerm):
       "foot_quat_w": d.site_quat_w[ids][:, self.foot_site_ids],
     }
 
+  def _measure_now(self, ids, k: dict[str, torch.Tensor]):
+    """(target vector, contact window ending now) of the current pose `k`."""
+    window = self._window_with(ids, self._contact(ids, k["foot_pos_w"]))
+    return target_step(self.layout, **k, duty=self._duty(ids, window)), window
+
   def _contact(self, ids, foot_pos_w: torch.Tensor) -> torch.Tensor:
     prev = torch.where(
       (self.steps[ids] == 0)[:, None, None], foot_pos_w, self.prev_foot_pos[ids]
@@ -151,10 +154,10 @@ class StyleState(CommandTerm):
   def _window_with(self, ids, contact: torch.Tensor) -> torch.Tensor:
     return torch.cat([self.contacts[ids][:, 1:], contact[:, None]], dim=1)
 
-  def _duty(self, ids, window: torch.Tensor, extra: int) -> torch.Tensor:
-    """Double-support share of the recorded part of the trailing window."""
+  def _duty(self, ids, window: torch.Tensor) -> torch.Tensor:
+    """Double-support share of the recorded part of a window ending now."""
     double = (window[..., 0] & window[..., 1]).float().sum(-1)
-    return double / torch.clamp(self.steps[ids] + extra, min=1, max=window.shape[1])
+    return double / torch.clamp(self.steps[ids] + 1, max=window.shape[1])
 
   def _update_command(self, env_ids: torch.Tensor | None) -> None:
     ids = slice(None) if env_ids is None else env_ids
@@ -167,12 +170,9 @@ class StyleState(CommandTerm):
       self.layout, k["joint_pos"], k["root_pos"], k["root_quat"], k["foot_pos_w"], twist
     )
     self.history[ids] = torch.cat([self.history[ids][:, 1:], step[:, None]], dim=1)
-    self.contacts[ids] = self._window_with(ids, self._contact(ids, k["foot_pos_w"]))
+    self.measured[ids], self.contacts[ids] = self._measure_now(ids, k)
     self.prev_foot_pos[ids] = k["foot_pos_w"]
     self.steps[ids] += 1
-    self.measured[ids] = target_step(
-      self.layout, **k, duty=self._duty(ids, self.contacts[ids], 0)
-    )
     self._accumulate_errors(ids)
     cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)[ids, :3]
     self.cues[ids] = command_cues(constant_twist(cmd), 1.0 / FPS)
