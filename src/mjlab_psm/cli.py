@@ -26,14 +26,31 @@ class DataBuild:
   """Clip names (file stems) to leave out, e.g. held-out evaluation clips."""
 
 
-def data_build(args: DataBuild) -> None:
-  from mjlab_psm.features.dataset import build_dataset, save_dataset
+def _windows_from_clips(
+  directory: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()
+) -> dict:
+  """Training windows of the clips in `directory` (only `names`, if given),
+  printing what the walking filter kept."""
+  from mjlab_psm.features.dataset import build_dataset
   from mjlab_psm.motion import load_clips
 
-  clips = [c for c in load_clips(args.clips) if c.name not in args.exclude]
+  clips = [
+    c
+    for c in load_clips(directory)
+    if (not names or c.name in names) and c.name not in exclude
+  ]
+  if names and len(clips) != len(set(names)):
+    found = {c.name for c in clips}
+    raise ValueError(f"{directory}: no clip named {sorted(set(names) - found)}")
   data, summary = build_dataset(clips)
-  save_dataset(data, args.out)
   print(summary.table())
+  return data
+
+
+def data_build(args: DataBuild) -> None:
+  from mjlab_psm.features.dataset import save_dataset
+
+  save_dataset(_windows_from_clips(args.clips, exclude=args.exclude), args.out)
   print(f"wrote {args.out}")
 
 
@@ -96,22 +113,7 @@ def train(args: Train) -> None:
 
 def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
   """An .npz of windows as is, or windows built from a directory of clips."""
-  if source.is_file():
-    return source
-  from mjlab_psm.features.dataset import build_dataset
-  from mjlab_psm.motion import load_clips
-
-  clips = [
-    c
-    for c in load_clips(source)
-    if (not names or c.name in names) and c.name not in exclude
-  ]
-  if names and len(clips) != len(set(names)):
-    found = {c.name for c in clips}
-    raise ValueError(f"{source}: no clip named {sorted(set(names) - found)}")
-  data, summary = build_dataset(clips)
-  print(summary.table())
-  return data
+  return source if source.is_file() else _windows_from_clips(source, names, exclude)
 
 
 @dataclass
