@@ -23,13 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from mjlab.utils.lab_api.string import resolve_matching_names_values
 
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, duty_cycle
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.features.step import target_step
+from mjlab_psm.mdp.kernels import joint_sigmas
 from mjlab_psm.robots import G1, RobotSpec
 from mjlab_psm.tasks.style import PsmStyleCfg
 
@@ -46,9 +46,7 @@ class StyleSigmas:
     style: PsmStyleCfg | None = None, robot: RobotSpec = G1
   ) -> StyleSigmas:
     style = style or PsmStyleCfg()
-    _, _, upper = resolve_matching_names_values(
-      data=style.upper_sigma, list_of_strings=list(robot.upper_body_joints)
-    )
+    upper = joint_sigmas(style.upper_sigma, robot.upper_body_joints)
     return StyleSigmas(
       np.asarray(upper, dtype=np.float64),
       np.asarray([style.gait_sigma[n] for n in GAIT_NAMES], dtype=np.float64),

@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING
 
 import torch
 from mjlab.managers.reward_manager import RewardTermCfg
-from mjlab.utils.lab_api.string import resolve_matching_names_values
 
 from mjlab_psm.features.gait import GAIT_NAMES
+from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
 from mjlab_psm.mdp.style_state import StyleState
 
 if TYPE_CHECKING:
@@ -38,11 +38,8 @@ class style_upper_body:
     state = env.command_manager.get_term(cfg.params["command_name"])
     assert isinstance(state, StyleState), "command_name must name a StyleState term"
     names = [state.layout.target_names[i] for i in range(state.layout.num_upper)]
-    sigma = cfg.params["sigma"]
-    if isinstance(sigma, float | int):
-      sigma = {".*": float(sigma)}
-    _, _, values = resolve_matching_names_values(data=sigma, list_of_strings=names)
-    self.sigma = torch.tensor(values, device=env.device)
+    sigma = joint_sigmas(cfg.params["sigma"], names)
+    self.sigma = torch.tensor(sigma, device=env.device)
     self.upper_ids = [state.joint_ids[i] for i in state.layout.upper_body_joint_ids]
 
   def __call__(
@@ -52,8 +49,7 @@ class style_upper_body:
     state: StyleState = env.command_manager.get_term(command_name)
     q = state.robot.data.joint_pos[:, self.upper_ids]
     target = state.command[:, : state.layout.num_upper]
-    err = ((q - target) / self.sigma).square().mean(-1)
-    return _masked(state, torch.exp(-err))
+    return _masked(state, pose_kernel(q, target, self.sigma))
 
 
 def style_gait(

@@ -27,10 +27,10 @@ from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.managers.scene_entity_config import SceneEntityCfg
 from mjlab.tasks.tracking.mdp import MotionCommand, MotionCommandCfg
-from mjlab.utils.lab_api.string import resolve_matching_names_values
 
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
+from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.ingest import CONTROL_FPS
 from mjlab_psm.motion.load import load_clip
@@ -183,16 +183,8 @@ class imitation_upper_body:
 
   def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
     names = cfg.params["asset_cfg"].joint_names
-    sigma = cfg.params["sigma"]
-    if isinstance(sigma, float | int):
-      sigma = {".*": float(sigma)}
-    _, matched, values = resolve_matching_names_values(
-      data=sigma, list_of_strings=names
-    )
-    if len(matched) != len(names):
-      missing = sorted(set(names) - set(matched))
-      raise ValueError(f"sigma gives no width for joints {missing}")
-    self.sigma = torch.tensor(values, device=env.device)
+    sigma = joint_sigmas(cfg.params["sigma"], names)
+    self.sigma = torch.tensor(sigma, device=env.device)
 
   def __call__(
     self,
@@ -205,5 +197,4 @@ class imitation_upper_body:
     motion: MotionCommand = env.command_manager.get_term(command_name)
     ids = asset_cfg.joint_ids
     q = env.scene[asset_cfg.name].data.joint_pos[:, ids]
-    err = ((q - motion.joint_pos[:, ids]) / self.sigma).square().mean(-1)
-    return torch.exp(-err)
+    return pose_kernel(q, motion.joint_pos[:, ids], self.sigma)
