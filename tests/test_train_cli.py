@@ -78,3 +78,51 @@ def test_training_resumes_from_a_carried_checkpoint(exports, tmp_path):
   done = int(ckpt.stem.split("_")[1])
   saved = sorted(p.name for p in new[0].glob("model_*.pt"))
   assert any(int(n[6:-3]) > done for n in saved), (ckpt, saved)
+
+
+def test_psm_forks_from_a_vanilla_checkpoint(exports, tmp_path):
+  """`--fork-from`: PSM continues a Vanilla run; the widened critic keeps its values."""
+  import torch
+  from rsl_rl.modules.normalization import EmpiricalNormalization
+
+  from mjlab_psm.tasks.fork import widen_critic
+
+  ckpt = exports["G1-Velocity-Vanilla"]["checkpoint"]
+  state = torch.load(ckpt, map_location="cpu", weights_only=False)
+  wide = widen_critic(state, 25)
+  old, new = state["critic_state_dict"], wide["critic_state_dict"]
+  assert new["mlp.0.weight"].shape[1] == old["mlp.0.weight"].shape[1] + 25
+  # Same first-layer pre-activations whatever the 25 new inputs hold.
+  x = torch.randn(64, old["mlp.0.weight"].shape[1])
+  extra = 10 * torch.randn(64, 25)
+
+  def first_layer(sd, inputs):
+    norm = EmpiricalNormalization(inputs.shape[1])
+    norm.load_state_dict({k[15:]: v for k, v in sd.items() if k.startswith("obs_norm")})
+    norm.eval()
+    return norm(inputs) @ sd["mlp.0.weight"].T + sd["mlp.0.bias"]
+
+  torch.testing.assert_close(
+    first_layer(new, torch.cat([x, extra], 1)), first_layer(old, x)
+  )
+  with pytest.raises(ValueError, match="positive"):
+    widen_critic(state, 0)
+
+  exe = shutil.which("mjlab-psm")
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  cmd = [exe, "train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt)]
+  out = subprocess.run(
+    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
+  )
+  assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+  assert "Loading model checkpoint" in out.stdout
+  cmd[-2] = "--task"
+  cmd[-1] = "G1-Velocity-Vanilla"
+  out = subprocess.run(
+    [*cmd, "--fork-from", str(ckpt)],
+    cwd=tmp_path,
+    env=env,
+    capture_output=True,
+    text=True,
+  )
+  assert out.returncode != 0 and "has no style target" in out.stderr

@@ -68,22 +68,49 @@ class Train:
   resume_from: Path | None = None
   """An rsl-rl checkpoint (model_N.pt, e.g. carried back from the GPU) to
   continue from: its weights, optimiser and curriculum step counter."""
+  fork_from: Path | None = None
+  """G1-Velocity-PSM only: start from a G1-Velocity-Vanilla checkpoint of the
+  locomotion-only phase (its critic widened for the style target, values
+  unchanged: `mjlab_psm.tasks.fork`)."""
+  motion_file: Path | None = None
+  """G1-Tracking only: the reference clip (LAFAN1-G1 CSV, BONES-SEED CSV, npz)."""
+  seed: int | None = None
+  """PPO and environment seed (default: the task's)."""
+  save_interval: int | None = None
+  """Iterations between checkpoints (default: the task's)."""
 
 
-def _stage_checkpoint(path: Path, experiment_dir: Path) -> tuple[str, str]:
+def _stage_checkpoint(
+  path: Path, experiment_dir: Path, widen_critic_by: int = 0
+) -> tuple[str, str]:
   """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
   GPU checkpoint resumes anywhere; returns mjlab's (load_run, load_checkpoint)."""
   import re
 
   import torch
 
+  from mjlab_psm.tasks.fork import widen_critic
+
   if not path.is_file():
     raise FileNotFoundError(f"{path}: no such checkpoint")
-  run = f"resumed_{path.parent.name}_{path.stem}"
+  run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
   (experiment_dir / run).mkdir(parents=True, exist_ok=True)
   state = torch.load(path, map_location="cpu", weights_only=False)
+  if widen_critic_by:
+    state = widen_critic(state, widen_critic_by)
   torch.save(state, experiment_dir / run / path.name)
   return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
+
+
+def _style_target_inputs(env_cfg, task: str) -> int:
+  """Critic inputs a PSM task adds to Vanilla's: the style target, if observed."""
+  from mjlab_psm.features.layout import FeatureLayout
+  from mjlab_psm.robots import ROBOTS
+
+  state = env_cfg.commands.get("psm")
+  if state is None or "style_target" not in env_cfg.observations["critic"].terms:
+    raise ValueError(f"--fork-from: task {task!r}'s critic has no style target")
+  return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
 
 
 def train(args: Train) -> None:
@@ -99,9 +126,25 @@ def train(args: Train) -> None:
   cfg = TrainConfig.from_task(args.task)
   cfg.env.scene.num_envs = args.num_envs
   cfg.agent.max_iterations = args.iterations
-  if args.resume_from is not None:
+  if args.seed is not None:
+    cfg.agent.seed = args.seed  # mjlab seeds the env from it
+  if args.save_interval is not None:
+    cfg.agent.save_interval = args.save_interval
+  if args.motion_file is not None:
+    motion = cfg.env.commands.get("motion")
+    if motion is None or not hasattr(motion, "motion_file"):
+      raise ValueError(f"--motion-file: task {args.task!r} has no motion command")
+    if not args.motion_file.is_file():
+      raise FileNotFoundError(f"--motion-file: no such clip {args.motion_file}")
+    motion.motion_file = str(args.motion_file.resolve())
+  if args.resume_from is not None and args.fork_from is not None:
+    raise ValueError("--resume-from and --fork-from exclude each other")
+  start, widen = args.resume_from, 0
+  if args.fork_from is not None:
+    start, widen = args.fork_from, _style_target_inputs(cfg.env, args.task)
+  if start is not None:
     experiment_dir = Path(args.log_root) / cfg.agent.experiment_name
-    run, checkpoint = _stage_checkpoint(args.resume_from, experiment_dir)
+    run, checkpoint = _stage_checkpoint(start, experiment_dir, widen)
     cfg.agent.resume, cfg.agent.load_run, cfg.agent.load_checkpoint = (
       True,
       run,

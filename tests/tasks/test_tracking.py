@@ -273,3 +273,28 @@ def test_train_end_to_end(clip_csv: Path, tmp_path: Path) -> None:
   (run_dir,) = (tmp_path / "logs" / "rsl_rl" / "g1_tracking").iterdir()
   assert sorted(p.name for p in run_dir.glob("model_*.pt"))
   assert (run_dir / f"{run_dir.name}.onnx").is_file()
+
+
+@pytest.mark.slow
+def test_psm_cli_trains_tracking_on_a_clip(clip_csv: Path, tmp_path: Path) -> None:
+  """`mjlab-psm train --task G1-Tracking --motion-file CLIP` (the GPU recipe)."""
+  cli = Path(sys.executable).parent / "mjlab-psm"
+  cmd = [str(cli), "train", "--task", TASK, "--num-envs", "2", "--iterations", "2"]
+  cmd += ["--motion-file", str(clip_csv), "--seed", "7", "--save-interval", "1"]
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": ""}
+  run = subprocess.run(
+    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+  )
+  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  assert "seed=7" in run.stdout
+  (run_dir,) = (tmp_path / "logs" / "rsl_rl" / "g1_tracking").iterdir()
+  assert {"model_0.pt", "model_1.pt"} <= {p.name for p in run_dir.glob("model_*.pt")}
+
+
+def test_psm_cli_refuses_a_clip_for_a_velocity_task(clip_csv: Path) -> None:
+  cli = Path(sys.executable).parent / "mjlab-psm"
+  cmd = [str(cli), "train", "--task", "G1-Velocity-PSM", "--motion-file", str(clip_csv)]
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": ""}
+  run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+  assert run.returncode != 0
+  assert "has no motion command" in run.stderr
