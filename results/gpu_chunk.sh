@@ -51,7 +51,9 @@ newest() { # newest model_N.pt under a run's logs
 ckpt_or_empty() { [ -f "$in/$1.pt" ] && echo "$in/$1.pt" || true; }
 
 launch vanilla G1-Velocity-Vanilla "$(ckpt_or_empty vanilla)"
-launch tracking G1-Tracking "$(ckpt_or_empty tracking)" --motion-file "$in/walk1_subject2.csv"
+# Tracking runs only while its clip is carried (leave it out to give the GPU to the others).
+[ -f "$in/walk1_subject2.csv" ] &&
+  launch tracking G1-Tracking "$(ckpt_or_empty tracking)" --motion-file "$in/walk1_subject2.csv"
 if [ -f "$in/psm.pt" ]; then
   launch psm G1-Velocity-PSM "$in/psm.pt"
 elif [ -f "$in/vanilla_$fork.pt" ]; then

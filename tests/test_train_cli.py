@@ -126,3 +126,39 @@ def test_psm_forks_from_a_vanilla_checkpoint(exports, tmp_path):
     text=True,
   )
   assert out.returncode != 0 and "has no style target" in out.stderr
+
+
+def test_export_writes_the_runners_onnx(exports, tmp_path):
+  """`mjlab-psm export`: a checkpoint alone becomes the policy the runner wrote."""
+  import numpy as np
+  import onnxruntime as ort
+
+  ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
+  out = tmp_path / "psm.onnx"
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  cmd = [
+    shutil.which("mjlab-psm"),
+    "export",
+    "--checkpoint",
+    str(ckpt),
+    "--out",
+    str(out),
+  ]
+  run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  ours = onnx.load(str(out))
+  meta = {p.key: p.value for p in ours.metadata_props}
+  for key in ("observation_names", "joint_names", "action_scale", "command_names"):
+    assert meta[key] == exports["G1-Velocity-PSM"]["metadata"][key], key
+  (runners,) = ckpt.parent.glob("*.onnx")
+  x = np.random.default_rng(0).normal(
+    size=(1, ours.graph.input[0].type.tensor_type.shape.dim[1].dim_value)
+  )
+  x = x.astype(np.float32)
+  outputs = [
+    ort.InferenceSession(str(f), providers=["CPUExecutionProvider"]).run(
+      None, {"obs": x}
+    )[0]
+    for f in (out, runners)
+  ]
+  np.testing.assert_allclose(outputs[0], outputs[1], atol=1e-6)

@@ -306,8 +306,29 @@ def eval_policies(args: Eval) -> None:
   )
 
 
+@dataclass
+class Export:
+  """Export a checkpoint (e.g. carried back from the GPU) as the task's ONNX policy."""
+
+  checkpoint: Path
+  out: Path
+  """Output .onnx file."""
+  task: str = "G1-Velocity-PSM"
+  motion_file: Path | None = None
+  """G1-Tracking only: the clip the policy tracks."""
+
+
+def export(args: Export) -> None:
+  os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  from mjlab_psm.tasks.export import export_onnx
+
+  path = export_onnx(args.task, args.checkpoint, args.out, args.motion_file)
+  print(f"wrote {path}")
+
+
 COMMANDS: dict[str, tuple[type, Callable]] = {
   "train": (Train, train),
+  "export": (Export, export),
   "data build": (DataBuild, data_build),
   "predictor train": (PredictorTrain, predictor_train),
   "predictor eval": (PredictorEval, predictor_eval),

@@ -1,0 +1,52 @@
+"""ONNX export of a trained checkpoint, off the machine that trained it.
+
+The runners export at every save, but a checkpoint carried back from the GPU
+arrives alone: this builds the task's play env (one env, CPU), loads the
+checkpoint through the task's runner and writes the same ONNX file with the
+same metadata (for PSM, without the training-only style command).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+from mjlab.envs import ManagerBasedRlEnv
+from mjlab.rl import MjlabOnPolicyRunner, RslRlVecEnvWrapper
+from mjlab.rl.exporter_utils import attach_metadata_to_onnx, get_base_metadata
+from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
+
+from mjlab_psm.tasks.runner import drop_training_only_commands
+
+
+def export_onnx(
+  task: str, checkpoint: Path, out: Path, motion_file: Path | None = None
+) -> Path:
+  """Write `checkpoint`'s policy for `task` to `out` (.onnx); returns `out`."""
+  if task not in list_tasks():
+    raise ValueError(f"unknown task {task!r}; known: {', '.join(sorted(list_tasks()))}")
+  if not checkpoint.is_file():
+    raise FileNotFoundError(f"{checkpoint}: no such checkpoint")
+  if out.suffix != ".onnx":
+    raise ValueError(f"{out}: the output must end in .onnx")
+  env_cfg = load_env_cfg(task, play=True)
+  env_cfg.scene.num_envs = 1
+  motion = env_cfg.commands.get("motion")
+  if motion is not None:
+    if motion_file is None:
+      raise ValueError(f"task {task!r} tracks a clip: give its --motion-file")
+    motion.motion_file = str(motion_file)
+  agent_cfg = load_rl_cfg(task)
+  env = ManagerBasedRlEnv(cfg=env_cfg, device="cpu")
+  try:
+    vec = RslRlVecEnvWrapper(env, clip_actions=agent_cfg.clip_actions)
+    runner_cls = load_runner_cls(task) or MjlabOnPolicyRunner
+    runner = runner_cls(vec, asdict(agent_cfg), device="cpu")
+    runner.load(str(checkpoint), load_cfg={"actor": True}, map_location="cpu")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    runner.export_policy_to_onnx(str(out.parent), out.name)
+    attach_metadata_to_onnx(str(out), get_base_metadata(env, checkpoint.stem))
+    drop_training_only_commands(out)
+  finally:
+    env.close()
+  return out
