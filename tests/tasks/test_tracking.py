@@ -94,7 +94,9 @@ def test_registration_train_and_play() -> None:
   assert motion.body_names == stock.body_names
   assert motion.anchor_body_name == "torso_link"
   assert motion.sampling_mode == "adaptive" and play_motion.sampling_mode == "start"
-  assert not play_motion.pose_range and not play_motion.velocity_range
+  for m in (motion, play_motion):  # the velocity tasks' reset: no perturbation
+    assert not m.pose_range and not m.velocity_range
+    assert m.joint_position_range == (0.0, 0.0)
 
   velocity = load_env_cfg("G1-Velocity-PSM")
   assert set(train.terminations) == set(velocity.terminations)

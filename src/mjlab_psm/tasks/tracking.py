@@ -32,8 +32,12 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
 - the velocity tasks' reset events are dropped: the motion command writes the
   clip's state at reset (it would overwrite them anyway), and the velocity
   command curriculum is dropped, the clip sets the speeds;
-- play also zeroes the reset joint noise (mjlab keeps +-0.1 rad), so play
-  starts exactly on the clip;
+- no BeyondMimic reset perturbations (root pose +-0.1 rad, root velocity
+  +-0.5 m/s and +-0.5 rad/s, joints +-0.1 rad): the velocity tasks reset with
+  zero velocity and no joint noise, so the three tasks share one reset and
+  push randomisation. (A first H100 run with them, 4096 envs, still fell
+  within 8-20 steps after 217 iterations, where Vanilla's episodes had grown
+  to ~100 steps by iteration 200; the perturbations are the likeliest cause.)
 - ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
   bundling the reference arrays behind a time-step input.
 As in mjlab, a clip that ends mid-episode is resampled (the robot is reset onto
@@ -81,8 +85,10 @@ def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
   motion = ClipMotionCommandCfg(
     **{f.name: getattr(stock, f.name) for f in fields(stock)}
   )
-  if play:
-    motion.joint_position_range = (0.0, 0.0)
+  # Reset exactly onto the clip, as the velocity tasks reset without velocity
+  # or joint noise (module doc).
+  motion.pose_range, motion.velocity_range = {}, {}
+  motion.joint_position_range = (0.0, 0.0)
   del cfg.commands[TWIST]
   cfg.commands[MOTION] = motion
   cfg.commands[TWIST] = ClipTwistCommandCfg(motion_command_name=MOTION)
