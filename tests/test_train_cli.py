@@ -143,6 +143,8 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
     str(ckpt),
     "--out",
     str(out),
+    "--slim-checkpoint",
+    str(slim := tmp_path / "slim.pt"),
   ]
   run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
   assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
@@ -162,3 +164,17 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
     for f in (out, runners)
   ]
   np.testing.assert_allclose(outputs[0], outputs[1], atol=1e-6)
+
+  # The slim checkpoint is a third of the size and still resumes.
+  assert slim.stat().st_size < 0.5 * ckpt.stat().st_size
+  cmd = [shutil.which("mjlab-psm"), "train", "--num-envs", "4", "--iterations", "1"]
+  run = subprocess.run(
+    [*cmd, "--resume-from", str(slim)],
+    cwd=tmp_path,
+    env=env,
+    capture_output=True,
+    text=True,
+    timeout=900,
+  )
+  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  assert "Loading model checkpoint" in run.stdout

@@ -316,14 +316,19 @@ class Export:
   task: str = "G1-Velocity-PSM"
   motion_file: Path | None = None
   """G1-Tracking only: the clip the policy tracks."""
+  slim_checkpoint: Path | None = None
+  """Also write the checkpoint without Adam's moments here (~1.8 MB instead of
+  ~5.3 MB for G1; resumes with fresh moments)."""
 
 
 def export(args: Export) -> None:
   os.environ["CUDA_VISIBLE_DEVICES"] = ""
-  from mjlab_psm.tasks.export import export_onnx
+  from mjlab_psm.tasks.export import export_onnx, slim_checkpoint
 
   path = export_onnx(args.task, args.checkpoint, args.out, args.motion_file)
   print(f"wrote {path}")
+  if args.slim_checkpoint is not None:
+    print(f"wrote {slim_checkpoint(args.checkpoint, args.slim_checkpoint)}")
 
 
 COMMANDS: dict[str, tuple[type, Callable]] = {

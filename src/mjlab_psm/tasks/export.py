@@ -11,12 +11,30 @@ from __future__ import annotations
 from dataclasses import asdict
 from pathlib import Path
 
+import torch
 from mjlab.envs import ManagerBasedRlEnv
 from mjlab.rl import MjlabOnPolicyRunner, RslRlVecEnvWrapper
 from mjlab.rl.exporter_utils import attach_metadata_to_onnx, get_base_metadata
 from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
 
 from mjlab_psm.tasks.runner import drop_training_only_commands
+
+
+def slim_checkpoint(checkpoint: Path, out: Path) -> Path:
+  """`checkpoint` without Adam's moments (a third of the size, small enough to
+  publish): it still resumes, with fresh moments and the adapted learning rate
+  kept, and still loads for evaluation and export."""
+  state = torch.load(checkpoint, map_location="cpu", weights_only=False)
+  optimizer = state.get("optimizer_state_dict")
+  if optimizer is None or "param_groups" not in optimizer:
+    raise ValueError(f"{checkpoint}: not an rsl-rl checkpoint (no optimizer state)")
+  state["optimizer_state_dict"] = {
+    "state": {},
+    "param_groups": optimizer["param_groups"],
+  }
+  out.parent.mkdir(parents=True, exist_ok=True)
+  torch.save(state, out)
+  return out
 
 
 def export_onnx(

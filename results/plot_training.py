@@ -1,0 +1,87 @@
+"""Training curves of the results/ runs from their TensorBoard logs.
+
+  python results/plot_training.py OUT_DIR RUN=EVENTS_DIR [RUN=EVENTS_DIR ...]
+
+Each EVENTS_DIR is searched recursively; chunks of one run (resumed from each
+other) are joined by iteration, a later chunk winning where they overlap.
+Writes OUT_DIR/training_curves.csv and OUT_DIR/training_curves.png (dotted:
+where a resumed chunk starts, its episode statistics briefly biased low).
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from tensorboard.backend.event_processing.event_accumulator import (  # noqa: E402
+  EventAccumulator,
+)
+
+TAGS = {
+  "Train/mean_episode_length": "episode length (steps)",
+  "Train/mean_reward": "mean episode return",
+  "Metrics/psm/upper_body_rmse": "upper-body RMSE to the forecast (rad)",
+  "Curriculum/style/lambda_upper": "style weight lambda_up",
+}
+
+
+def read_run(folder: Path) -> tuple[dict[str, dict[int, float]], list[int]]:
+  """Series by tag, and the iterations at which resumed chunks start."""
+  series: dict[str, dict[int, float]] = {tag: {} for tag in TAGS}
+  starts: list[int] = []
+  # events.out.tfevents.<unix start time>.<host>...: chronological order.
+  files = sorted(
+    folder.rglob("events.out.tfevents.*"), key=lambda p: int(p.name.split(".")[3])
+  )
+  for i, events in enumerate(files):
+    acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
+    acc.Reload()
+    for tag in TAGS:
+      if tag in acc.Tags()["scalars"]:
+        # A resumed chunk's first iteration averages only the episodes cut
+        # short by its fresh reset: skip it (its next ~40 iterations still
+        # under-count episode length; the plot marks where chunks start).
+        points = acc.Scalars(tag)
+        if i and points and tag == "Train/mean_episode_length":
+          starts.append(points[0].step)
+        series[tag].update({e.step: e.value for e in points[1 if i else 0 :]})
+  return series, starts
+
+
+def main(out: Path, runs: dict[str, Path]) -> None:
+  data = {name: read_run(folder) for name, folder in runs.items()}
+  out.mkdir(parents=True, exist_ok=True)
+  with open(out / "training_curves.csv", "w", newline="") as f:
+    w = csv.writer(f)
+    w.writerow(["run", "tag", "iteration", "value"])
+    for name, (series, _) in data.items():
+      for tag, points in series.items():
+        for it in sorted(points):
+          w.writerow([name, tag, it, f"{points[it]:.6g}"])
+  fig, axes = plt.subplots(1, len(TAGS), figsize=(4.2 * len(TAGS), 3.4))
+  for ax, (tag, label) in zip(axes, TAGS.items(), strict=True):
+    for k, (name, (series, starts)) in enumerate(data.items()):
+      points = series[tag]
+      its = sorted(points)
+      ax.plot(its, [points[i] for i in its], label=name, lw=1.2, color=f"C{k}")
+      for it in starts if points else ():
+        ax.axvline(it, color=f"C{k}", ls=":", lw=0.8)
+    ax.set_xlabel("PPO iteration")
+    ax.set_title(label, fontsize=9)
+    ax.grid(alpha=0.3)
+  axes[0].legend()
+  fig.tight_layout()
+  fig.savefig(out / "training_curves.png", dpi=130)
+  print(f"wrote {out / 'training_curves.csv'}, {out / 'training_curves.png'}")
+
+
+if __name__ == "__main__":
+  if len(sys.argv) < 3:
+    sys.exit(__doc__)
+  runs = dict(arg.split("=", 1) for arg in sys.argv[2:])
+  main(Path(sys.argv[1]), {name: Path(folder) for name, folder in runs.items()})
