@@ -253,9 +253,13 @@ class Eval:
   """Evaluate policies: style DTW, velocity tracking, falls and push recovery."""
 
   policy: tyro.conf.UseAppendAction[tuple[str, ...]]
-  """NAME=[TASK:]PATH (.pt, .onnx or 'zero'); TASK default: G1-Velocity-Vanilla."""
+  """NAME=[TASK[@CLIP]:]PATH (.pt, .onnx or 'zero'); TASK default:
+  G1-Velocity-Vanilla. A tracking task needs @CLIP, the stem of the evaluated
+  clip it tracks (e.g. G1-Tracking@walk1_subject2:model_500.pt): it runs that
+  clip's windows only, following the clip, with the same pushes."""
   clips: Path
-  """Directory of clips (or one clip file) whose walking gives the schedules."""
+  """Directory of clips (or one clip file) whose walking gives the schedules
+  (and the clips that tracking policies play)."""
   out: Path
   """Output directory: metrics.json, report.md, PNG figures."""
   clip_names: tuple[str, ...] = ("walk1_subject2", "walk3_subject2")
@@ -271,9 +275,11 @@ class Eval:
   max_windows: int | None = None
   """At most this many schedules per clip (default: all windows)."""
   scripted: bool = True
-  """Also run the scripted schedules (forward, lateral, turns, accel-decel)."""
+  """Also run the scripted schedules (forward, lateral, turns, accel-decel;
+  velocity tasks only)."""
   envelope: Literal["full", "small", "none"] = "full"
-  """Push envelope: 8 directions x 5 impulses, 2 x 2 for quick runs, or none."""
+  """Push envelope: 8 directions x 5 impulses, 2 x 2 for quick runs, or none
+  (walking forward at 0.5 m/s; a tracking policy along its clip)."""
   push_impulse: float = 40.0
   """Impulse (N s) of the scheduled pushes (1.2 m/s on the G1)."""
   seed: int = 0

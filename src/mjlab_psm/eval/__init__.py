@@ -5,7 +5,9 @@
                        ProtocolCfg())
     write_report(metrics, Path("out"))
 
-or `mjlab-psm eval --policy NAME=[TASK:]PATH ... --clips DIR --out DIR`.
+or `mjlab-psm eval --policy NAME=[TASK[@CLIP]:]PATH ... --clips DIR --out DIR`;
+a tracking policy (`track=G1-Tracking@walk1_subject2:model.pt`) runs the
+windows of the clip it tracks, following that clip.
 """
 
 # mjlab imports registered task packages (ours among them) when it first loads;
@@ -21,7 +23,13 @@ from mjlab_psm.eval.disturbances import (
   standard_schedule,
 )
 from mjlab_psm.eval.dtw import dtw
-from mjlab_psm.eval.env import CommandLimits, EvalEnv, EvalError, eval_env_cfg
+from mjlab_psm.eval.env import (
+  CommandLimits,
+  EvalEnv,
+  EvalError,
+  eval_env_cfg,
+  tracks_clip,
+)
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.policies import PolicySpec, load_policy, trained_tasks
 from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
@@ -65,5 +73,6 @@ __all__ = [
   "scripted_schedules",
   "standard_schedule",
   "trained_tasks",
+  "tracks_clip",
   "write_report",
 ]

@@ -4,7 +4,7 @@
   above the velocity RMSE per scenario;
 - disturbances.png: fall rate and T_vel per disturbance type;
 - push_envelope.png: survival over push direction x impulse, one panel per
-  policy on one colour scale.
+  policy on one colour scale (a tracking policy's pushes land along its clip).
 Bars are means, whiskers one standard deviation.
 """
 
@@ -193,7 +193,7 @@ def _envelope(policies: dict[str, dict], path: Path) -> Path:
       color = "white" if v < 20 or v > 80 else "black"
       ax.text(i, j, f"{v:.0f}", ha="center", va="center", fontsize=9, color=color)
   fig.colorbar(image, ax=axes[0].tolist(), label="survival (%)")
-  fig.suptitle("Push envelope while walking forward")
+  fig.suptitle("Push envelope while walking forward (tracking: along the clip)")
   fig.savefig(path, dpi=120)
   plt.close(fig)
   return path

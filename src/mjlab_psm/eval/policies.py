@@ -1,11 +1,14 @@
 """Policies to evaluate: rsl-rl checkpoints, ONNX exports, or doing nothing.
 
-A spec on the command line is `NAME=[TASK:]WHAT`: WHAT is a `.pt` checkpoint
-(loaded through the task's runner and `get_inference_policy`, mapped to the
-evaluation device), a `.onnx` export (onnxruntime) or `zero` (zero actions:
-the PD controllers hold the default pose). TASK defaults to
-G1-Velocity-Vanilla. A policy whose input size differs from the task's actor
-observation is refused, naming the tasks it was likely trained on.
+A spec on the command line is `NAME=[TASK[@CLIP]:]WHAT`: WHAT is a `.pt`
+checkpoint (loaded through the task's runner and `get_inference_policy`,
+mapped to the evaluation device), a `.onnx` export (onnxruntime) or `zero`
+(zero actions: the PD controllers hold the default pose). TASK defaults to
+G1-Velocity-Vanilla. A tracking task (G1-Tracking) needs `@CLIP`, the stem of
+the clip it tracks among the evaluated ones (e.g.
+`G1-Tracking@walk1_subject2:model_500.pt`); a velocity task takes none. A
+policy whose input size differs from the task's actor observation is refused,
+naming the tasks it was likely trained on.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from mjlab.rl import MjlabOnPolicyRunner
 from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
 from tensordict import TensorDict
 
-from mjlab_psm.eval.env import EvalEnv, EvalError, check_task
+from mjlab_psm.eval.env import EvalEnv, EvalError, tracks_clip
 
 DEFAULT_TASK = "G1-Velocity-Vanilla"
 ZERO = "zero"
@@ -35,25 +38,40 @@ class PolicySpec:
   task: str
   path: Path | None
   """Checkpoint or ONNX file; None for the zero policy."""
+  clip: str | None = None
+  """Stem of the clip a tracking task tracks; None for a velocity task."""
 
   @staticmethod
   def parse(text: str, default_task: str = DEFAULT_TASK) -> PolicySpec:
     name, sep, what = text.partition("=")
     if not sep or not name or not what:
-      raise EvalError(f"policy {text!r}: expected NAME=[TASK:]PATH or NAME=[TASK:]zero")
-    task = default_task
+      raise EvalError(
+        f"policy {text!r}: expected NAME=[TASK[@CLIP]:]PATH or NAME=[TASK[@CLIP]:]zero"
+      )
+    task, clip = default_task, None
     head, sep, tail = what.partition(":")
     if sep and "/" not in head:
-      task, what = head, tail
-    check_task(task)
+      task, _, at = head.partition("@")
+      what, clip = tail, at or None
+    tracking = tracks_clip(task)  # and refuses an unknown task
+    if tracking and clip is None:
+      raise EvalError(
+        f"policy {name!r}: task {task!r} tracks a clip; name it, "
+        f"{name}={task}@CLIP:{what} with CLIP the stem of a clip in --clips"
+      )
+    if clip is not None and not tracking:
+      raise EvalError(
+        f"policy {name!r}: task {task!r} follows velocity commands, not a clip; "
+        f"drop '@{clip}'"
+      )
     if what == ZERO:
-      return PolicySpec(name, task, None)
+      return PolicySpec(name, task, None, clip)
     path = Path(what).expanduser()
     if path.suffix not in (".pt", ".onnx"):
       raise EvalError(f"policy {name!r}: {path} is neither a .pt checkpoint nor .onnx")
     if not path.is_file():
       raise FileNotFoundError(f"policy {name!r}: no such file {path}")
-    return PolicySpec(name, task, path)
+    return PolicySpec(name, task, path, clip)
 
 
 def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:

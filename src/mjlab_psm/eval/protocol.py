@@ -10,18 +10,34 @@ Each trajectory starts with `warmup_s` in which the command ramps linearly
 from standing to u(0) (the robot is dropped at rest); metrics skip it. The
 schedule is clamped to the task's command ranges first: the velocity error is
 measured against the command actually given.
+
+A tracking task (G1-Tracking) cannot follow a velocity schedule: it follows
+its clip. It runs the clip windows of its own clip only (no scripted ones),
+each on the clip's own frames: the warm-up is the `warmup_s` of the clip
+before the window, so that frame `warm` of the trajectory is the window's
+first frame, with the same pushes at the same times. The robot starts on the
+clip in the reference state of the frame before the warm-up, moving as the
+clip does, and after the last step the motion's frame counter sits one past
+the window (`EvalEnv.start`); so a window needs `warm + 1` clip frames before
+it and one after it, and those without them (a walk from the clip's very
+first frames, one ending on its last) are left out for tracking. Its envelope
+pushes land while it follows its clip from the start of its first window
+that leaves room for the envelope's trajectory. Its velocity error is against
+the clip twist its env commands (`ClipTwistCommand`), smoothed over the whole
+clip: within half a smoothing window (0.5 s) of a walking segment's start or
+end it differs a little from the window's u(t), smoothed over the segment.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Literal
 
 import numpy as np
 
 from mjlab_psm.eval.disturbances import EnvelopeGrid, push, standard_schedule
-from mjlab_psm.eval.env import CommandLimits
+from mjlab_psm.eval.env import CommandLimits, EvalError
 from mjlab_psm.eval.metrics import (
   StyleSigmas,
   planar_error,
@@ -50,7 +66,8 @@ class ProtocolCfg:
   envelope: Literal["full", "small", "none"] = "full"
   """Push-envelope grid: 8 directions x 5 impulses (30-150 N s), 2 x 2, or none."""
   envelope_speed: float = 0.5
-  """Forward command (m/s) while the envelope pushes land."""
+  """Forward command (m/s) while the envelope pushes land (a tracking task
+  follows its clip instead, module doc)."""
   envelope_push_s: float = 1.0
   """Time after the warm-up at which the envelope push lands."""
   envelope_watch_s: float = 3.0
@@ -78,36 +95,90 @@ class Trial:
 
 
 def plan(
-  schedules: Sequence[Schedule], cfg: ProtocolCfg, limits: CommandLimits
+  schedules: Sequence[Schedule], cfg: ProtocolCfg, limits: CommandLimits | None
 ) -> list[Trial]:
-  """Nominal and disturbed trials of every schedule, then the envelope's."""
+  """Nominal and disturbed trials of every schedule, then the envelope's.
+
+  `limits`: the task's command limits; None for a tracking task, which is
+  given the clip windows of its own clip (module doc).
+  """
   warm = round(cfg.warmup_s * FPS)
   end_s = cfg.warmup_s + cfg.duration_s
   pushes = standard_schedule(cfg.warmup_s, end_s, cfg.push_impulse)
+  if limits is None:
+    schedules = _trackable(schedules, warm)
   trials = []
   for s in schedules:
-    twist = _with_warmup(limits.clamp(s.twist), warm)
+    if limits is None:
+      nominal = RolloutSpec(clip_frames=_frames(s.start_frame, warm, len(s.twist)))
+    else:
+      nominal = RolloutSpec(_with_warmup(limits.clamp(s.twist), warm))
+    pushed = replace(nominal, disturbances=pushes)
     scenario = f"{'clip' if s.reference is not None else 'scripted'}/{s.kind}"
     for r in range(cfg.seeds):
-      trials.append(
-        Trial("nominal", s.name, scenario, r, RolloutSpec(twist), s.reference)
-      )
-      trials.append(Trial("disturbed", s.name, scenario, r, RolloutSpec(twist, pushes)))
+      trials.append(Trial("nominal", s.name, scenario, r, nominal, s.reference))
+      trials.append(Trial("disturbed", s.name, scenario, r, pushed))
   grid = _grid(cfg.envelope)
   if grid is not None:
     steps = round((cfg.envelope_push_s + cfg.envelope_watch_s) * FPS)
-    forward = np.tile([cfg.envelope_speed, 0.0, 0.0], (steps, 1))
-    twist = _with_warmup(limits.clamp(forward), warm)
+    if limits is None:
+      walk = RolloutSpec(clip_frames=_envelope_frames(schedules, warm, steps))
+    else:
+      forward = np.tile([cfg.envelope_speed, 0.0, 0.0], (steps, 1))
+      walk = RolloutSpec(_with_warmup(limits.clamp(forward), warm))
     t_push = cfg.warmup_s + cfg.envelope_push_s
     for i, j in grid.cells():
       d, imp = grid.directions[i], grid.impulses[j]
-      event = push(f"push_{d:g}deg", t_push, d, imp)
+      spec = replace(walk, disturbances=(push(f"push_{d:g}deg", t_push, d, imp),))
       for r in range(cfg.seeds):
-        spec = RolloutSpec(twist, (event,))
         trials.append(
           Trial("envelope", f"{d:g}deg_{imp:g}Ns", "envelope", r, spec, cell=(i, j))
         )
   return trials
+
+
+def _frames(start: int, warm: int, steps: int) -> range:
+  """Clip frames of a tracking trajectory: `warm` before `start`, then `steps`."""
+  return range(start - warm, start + steps)
+
+
+def _fits(frames: range, clip_frames: int) -> bool:
+  """Whether the clip has the frame before `frames` and the one after (module doc)."""
+  return frames.start >= 1 and frames.stop < clip_frames
+
+
+def _trackable(schedules: Sequence[Schedule], warm: int) -> list[Schedule]:
+  """The clip windows (all of one clip) a tracking task can run (module doc)."""
+  clips = {s.clip for s in schedules}
+  if None in clips or len(clips) != 1:
+    got = ", ".join(sorted(c or "(scripted)" for c in clips))
+    raise EvalError(
+      f"a tracking task runs the clip windows of its own clip only, got: {got}"
+    )
+  out = [
+    s
+    for s in schedules
+    if _fits(_frames(s.start_frame, warm, len(s.twist)), s.clip_frames)
+  ]
+  if not out:
+    raise EvalError(
+      f"no window of clip {schedules[0].clip!r} has the {warm + 1} clip frames "
+      "before it (the warm-up and one) and one after it that tracking needs"
+    )
+  return out
+
+
+def _envelope_frames(schedules: Sequence[Schedule], warm: int, steps: int) -> range:
+  """A tracking task's envelope trajectory: from its first window that leaves
+  room for it."""
+  for s in schedules:
+    frames = _frames(s.start_frame, warm, steps)
+    if _fits(frames, s.clip_frames):
+      return frames
+  raise EvalError(
+    f"clip {schedules[0].clip!r} has no window followed by the {steps} frames "
+    "of an envelope trajectory; use a shorter envelope or --envelope none"
+  )
 
 
 def _grid(kind: str) -> EnvelopeGrid | None:

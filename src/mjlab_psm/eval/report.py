@@ -4,14 +4,17 @@ Writes into `out`: metrics.json, report.md (tables) and the figures of
 `mjlab_psm.eval.figures`. metrics.json is {"protocol": settings, "policies":
 {name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
 measured), over trajectories and replicas, except rates, whose mean and std
-are over replicas of each replica's rate. An entry holds:
+are over replicas of each replica's rate. A tracking policy (TASK@CLIP) runs
+its clip's windows only (`protocol` module doc), so its entry has no scripted
+scenarios and fewer trajectories. An entry holds:
 - upper_body_dtw, gait_dtw: nominal clip trajectories that did not fall;
 - velocity_rmse (m/s, planar), yaw_rate_rmse: nominal trajectories, idem;
 - fall_rate (%): disturbed trajectories; nominal_fall_rate: nominal ones;
 - t_vel (s), post_disturbance_velocity_error: disturbance events, with the
   counts of events reached, recovered, censored and fell;
 - per_scenario, per_disturbance, envelope (survival % over direction x
-  impulse) and every trajectory's row.
+  impulse) and every trajectory's row;
+- task, clip (the tracked clip's stem, null for a velocity task) and policy.
 """
 
 from __future__ import annotations
@@ -30,6 +33,13 @@ from mjlab_psm.eval.protocol import ProtocolCfg, measure, plan
 from mjlab_psm.eval.rollout import run_rollouts
 from mjlab_psm.eval.schedules import Schedule, clip_schedules, scripted_schedules
 from mjlab_psm.motion.load import load_clip, load_clips
+
+TRACKING_NOTE = (
+  " Tracking policies (TASK@CLIP) follow their clip, not a velocity schedule: "
+  "they run that clip's windows only, with the clip's twist as the command their "
+  "velocity error is measured against, and take the envelope pushes along the clip."
+)
+"""Added to the report's preamble when it has a tracking policy."""
 
 
 def load_schedules(
@@ -65,19 +75,21 @@ def evaluate(
   seed: int = 0,
   progress: bool = True,
 ) -> dict:
-  """metrics.json's content for every `NAME=[TASK:]PATH` policy."""
+  """metrics.json's content for every `NAME=[TASK[@CLIP]:]PATH` policy."""
   specs = [PolicySpec.parse(p) for p in policies]
   names = [s.name for s in specs]
   if len(set(names)) != len(names):
     raise EvalError(f"policy names must differ: {names}")
+  runs = [(spec, _schedules_for(spec, schedules)) for spec in specs]
   sigmas = StyleSigmas.from_style()
   out = {}
-  for spec in specs:
+  for spec, mine in runs:
+    clip = mine[0].clip_file if spec.clip else None
     # The plan needs the task's command limits, the env its number of trials.
-    trials = plan(schedules, cfg, eval_env_cfg(spec.task, 1, seed)[1])
+    trials = plan(mine, cfg, eval_env_cfg(spec.task, 1, seed, clip)[1])
     env = None
     try:
-      env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed)
+      env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed, clip=clip)
       policy = load_policy(spec, env)
       rollouts = run_rollouts(
         env,
@@ -92,10 +104,31 @@ def evaluate(
         env.close()
     out[spec.name] = {
       "task": spec.task,
+      "clip": spec.clip,
       "policy": str(spec.path) if spec.path else "zero",
       **measure(trials, rollouts, cfg, sigmas),
     }
   return {"protocol": {**asdict(cfg), "device": device, "seed": seed}, "policies": out}
+
+
+def _schedules_for(spec: PolicySpec, schedules: Sequence[Schedule]) -> list[Schedule]:
+  """All schedules for a velocity policy; the windows of its clip for a tracking one."""
+  if spec.clip is None:
+    return list(schedules)
+  mine = [s for s in schedules if s.clip == spec.clip]
+  if not mine:
+    known = sorted({s.clip for s in schedules if s.clip})
+    raise EvalError(
+      f"policy {spec.name!r}: no window of a clip {spec.clip!r} to track; clips "
+      f"evaluated (--clips, --clip-names): {', '.join(known) or 'none'}"
+    )
+  files = {s.clip_file for s in mine}
+  if None in files or len(files) != 1:
+    raise EvalError(
+      f"policy {spec.name!r}: clip {spec.clip!r} is not one file: "
+      f"{', '.join(sorted(map(str, files)))}"
+    )
+  return mine
 
 
 def run_report(
@@ -154,15 +187,17 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "squared error per frame along the best alignment (1 = about one sigma), clip "
     "schedules only. Fall rate: disturbed rollouts (pushes of "
     f"{p['push_impulse']:g} N s and a kick). T_vel: time until the planar velocity "
-    f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s.",
+    f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s."
+    + (TRACKING_NOTE if any(e.get("clip") for e in pol.values()) else ""),
     "",
     "| policy | task | upper-body DTW | gait DTW | velocity RMSE (m/s) "
     "| fall rate (%) | nominal falls (%) | T_vel (s) | recovered / censored / fell |",
     "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
   ]
   for name, e in pol.items():
+    task = e["task"] + (f"@{e['clip']}" if e.get("clip") else "")
     lines.append(
-      f"| {name} | {e['task']} | {_pm(e['upper_body_dtw'])} | {_pm(e['gait_dtw'])} "
+      f"| {name} | {task} | {_pm(e['upper_body_dtw'])} | {_pm(e['gait_dtw'])} "
       f"| {_pm(e['velocity_rmse'])} | {_pm(e['fall_rate'], 1)} "
       f"| {_pm(e['nominal_fall_rate'], 1)} | {_pm(e['t_vel'], 2)} "
       f"| {e['recovered']} / {e['censored']} / {e['fell']} |"

@@ -1,10 +1,16 @@
-"""Closed-loop rollouts of one policy: a schedule drives the command, per-step logs.
+"""Closed-loop rollouts of one policy: a schedule or a clip drives the command.
 
 Step k (0-based) of a trajectory: the policy acts on an observation that
 carries u[k] (the command is written before the previous step, so the
 observation the env returns already holds it), scheduled disturbances at k
 are applied, the env steps, and the state after the step is logged as frame
-k. So frame k answers command k. A trajectory ends at its own length or at
+k. So frame k answers command k, which is logged as read off the task's
+`twist` term when the policy acts.
+
+On a tracking task the command follows the clip instead: after the batch
+reset each env is put onto its clip (`EvalEnv.start`), so that u[k] is the
+clip's twist at frame `clip_frames[k]` (and the reference the policy sees,
+that frame's pose). A trajectory ends at its own length or at
 its first fall: a non-time-out termination of the task (mjlab's `fell_over`,
 bad orientation, for the velocity tasks) or the root below `fall_height`.
 The env then resets itself; frames from the fall on are not used, and a
@@ -33,9 +39,22 @@ from mjlab_psm.features.layout import FPS
 
 @dataclass(frozen=True)
 class RolloutSpec:
-  twist: np.ndarray
+  """One trajectory: a velocity schedule (`twist`) or a stretch of the clip of a
+  tracking task (`clip_frames`), one or the other."""
+
+  twist: np.ndarray | None = None
   """(T, 3) command per control step (yaw frame), already clamped."""
   disturbances: tuple[Disturbance, ...] = ()
+  clip_frames: range | None = None
+  """The clip frame (50 Hz) whose command the policy sees at each of T steps."""
+
+  def __post_init__(self):
+    if (self.twist is None) == (self.clip_frames is None):
+      raise ValueError("a rollout follows either a twist schedule or clip frames")
+
+  @property
+  def steps(self) -> int:
+    return len(self.twist) if self.twist is not None else len(self.clip_frames)
 
 
 @dataclass
@@ -43,7 +62,9 @@ class Rollouts:
   """Per-step logs, (N, T, ...) padded to the longest trajectory."""
 
   command: np.ndarray
-  """(N, T, 3) command in force at step k."""
+  """(N, T, 3) command in force at step k: the schedule's, or on a tracking
+  task the clip's twist. From a fall on (the env's reset rewrites the term)
+  the schedule's is kept, zero on a tracking task; those frames are not used."""
   twist: np.ndarray
   """(N, T, 3) measured yaw-frame root twist after step k."""
   joint_pos: np.ndarray
@@ -79,12 +100,12 @@ def run_rollouts(
 ) -> Rollouts:
   """Run every spec (see module doc); `progress` labels a tqdm bar."""
   n = env.num_envs
-  order = sorted(range(len(specs)), key=lambda i: -len(specs[i].twist))
+  order = sorted(range(len(specs)), key=lambda i: -specs[i].steps)
   batches = [order[i : i + n] for i in range(0, len(order), n)]
-  t_max = max(len(s.twist) for s in specs)
+  t_max = max(s.steps for s in specs)
   out = _empty(len(specs), t_max, len(env.joint_ids))
   bar = tqdm(
-    total=sum(len(specs[b[0]].twist) for b in batches),
+    total=sum(specs[b[0]].steps for b in batches),
     desc=progress,
     disable=progress is None,
     unit="step",
@@ -129,14 +150,16 @@ def _run_batch(
   bar: tqdm,
 ) -> dict[str, np.ndarray]:
   n, dev, b = env.num_envs, env.device, len(specs)
-  steps = max(len(s.twist) for s in specs)
+  steps = max(s.steps for s in specs)
   u = torch.zeros(n, steps, 3, device=dev)
   for i, s in enumerate(specs):
-    u[i, : len(s.twist)] = torch.as_tensor(s.twist, dtype=torch.float32)
-    u[i, len(s.twist) :] = u[i, len(s.twist) - 1]
+    if s.twist is not None:
+      u[i, : s.steps] = torch.as_tensor(s.twist, dtype=torch.float32)
+      u[i, s.steps :] = u[i, s.steps - 1]
   events = _events_by_step(specs, 1.0 / env.step_dt, dev)
   robot = env.robot
   logs = {
+    "command": u.clone(),
     "twist": torch.zeros(n, steps, 3, device=dev),
     "joint_pos": torch.zeros(n, steps, len(env.joint_ids), device=dev),
     "root_pos": torch.zeros(n, steps, 3, device=dev),
@@ -147,9 +170,12 @@ def _run_batch(
   fall = torch.full((n,), -1, dtype=torch.long, device=dev)
   env.env.seed(seed)
   env.vec.reset()
+  env.start([s.clip_frames for s in specs])
   env.set_command(u[:, 0])
   obs = env.vec.get_observations()
   for k in range(steps):
+    up = fall < 0
+    logs["command"][up, k] = env.command[up]
     with torch.inference_mode():
       action = policy(obs)
     env.set_command(u[:, min(k + 1, steps - 1)])
@@ -174,8 +200,7 @@ def _run_batch(
       bar.update(steps - k - 1)
       break
   out = {k: v[:b].cpu().numpy() for k, v in logs.items()}
-  out["command"] = u[:b].cpu().numpy()
-  out["length"] = np.array([len(s.twist) for s in specs])
+  out["length"] = np.array([s.steps for s in specs])
   fall_step = fall[:b].cpu().numpy()
   out["fall_step"] = np.where(fall_step < out["length"], fall_step, -1)
   return out

@@ -7,6 +7,9 @@ Two sources:
   command cues are built from offline (`clip_features(...).command[:, :3]`),
   and each window keeps the clip's target features (17 upper-body joints, 8
   gait descriptors; `target_step`) over the same frames as its style reference.
+  A window also records where it lies in its clip (`Schedule.start_frame`),
+  which a tracking task (G1-Tracking) plays from there instead of following
+  u(t).
 - scripted: constant forward walking, a lateral sinusoid, heading changes and
   accelerate-decelerate, with no reference (no style DTW is computed for them).
 
@@ -14,6 +17,14 @@ A clip window is classed by its dominant motion: the largest of
 |mean vx| / 0.8 m/s (forward), rms vy / 0.3 m/s (lateral), rms wz / 0.5 rad/s
 (turn) and std vx / 0.3 m/s (accel_decel): a score of 1 means the motion is
 clearly there (0.5 rad/s is the yaw-rate range the velocity tasks train on).
+
+Clip frames are 50 Hz frames of `load_clip(path)`, which resamples every
+format to the control rate on loading (`motion.ingest.finish`); the walking
+segments and windows index that clip. G1-Tracking's motion command plays
+`tracking_npz(path)` (`mdp.tracking`): a 50 Hz npz in place, which
+`load_clip` reads as is, or `write_tracking_npz(load_clip(path))`, whose own
+resampling to 50 Hz is then the identity. Either way frame i of a window's
+clip is frame i of the tracking task's motion.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from itertools import islice
+from pathlib import Path
 
 import numpy as np
 
@@ -30,7 +42,7 @@ from mjlab_psm.features.offline import clip_features
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
-from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
+from mjlab_psm.motion.walking import WalkingFilterCfg, located_walking_segments
 from mjlab_psm.robots import G1, RobotSpec
 
 KINDS = ("forward", "lateral", "turn", "accel_decel")
@@ -51,6 +63,14 @@ class Schedule:
   """(T, 25) target features of the source clip slice (17 upper, 8 gait)."""
   source: str = "scripted"
   """Where u(t) came from: `<clip segment>[start:stop]` (frames) or 'scripted'."""
+  clip: str | None = None
+  """Name (file stem) of the source clip; None for a scripted schedule."""
+  clip_file: Path | None = None
+  """The source clip's file, which a tracking task plays; None if not from one."""
+  start_frame: int | None = None
+  """First frame of the window in the whole source clip (50 Hz, module doc)."""
+  clip_frames: int | None = None
+  """Frames of the whole source clip (50 Hz)."""
 
 
 def classify(twist: np.ndarray) -> str:
@@ -88,7 +108,8 @@ def _windows(
 ) -> Iterator[Schedule]:
   """Consecutive n-frame windows of each walking segment (features computed lazily)."""
   layout = FeatureLayout.from_robot(kin.robot)
-  for seg in walking_segments(clip, walking, kin.robot):
+  clip_file = Path(clip.source) if clip.source else None
+  for seg_start, seg in located_walking_segments(clip, walking, kin.robot):
     if seg.num_frames < n:
       continue
     feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
@@ -102,6 +123,10 @@ def _windows(
         twist=window,
         reference=target[start : start + n],
         source=f"{seg.name}[{start}:{start + n}]",
+        clip=clip.name,
+        clip_file=clip_file,
+        start_frame=seg_start + start,
+        clip_frames=clip.num_frames,
       )
 
 

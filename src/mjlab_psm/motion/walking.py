@@ -47,8 +47,15 @@ def walking_segments(
   clip: Clip, cfg: WalkingFilterCfg, robot: RobotSpec = G1
 ) -> list[Clip]:
   """The walking segments, each named `<clip>_f<start>-<stop>` (frames, stop excl.)."""
+  return [seg for _, seg in located_walking_segments(clip, cfg, robot)]
+
+
+def located_walking_segments(
+  clip: Clip, cfg: WalkingFilterCfg, robot: RobotSpec = G1
+) -> list[tuple[int, Clip]]:
+  """`walking_segments`, each with its first frame in `clip`."""
   return [
-    clip.segment(start, stop, f"_f{start}-{stop}")
+    (start, clip.segment(start, stop, f"_f{start}-{stop}"))
     for start, stop in _walking_runs(clip, cfg, robot)
   ]
 
