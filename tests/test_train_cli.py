@@ -33,6 +33,21 @@ def _train(task: str, cwd) -> dict:
   }
 
 
+def _psm(*args: str, cwd=None) -> subprocess.CompletedProcess:
+  """The installed `mjlab-psm ARGS` on CPU; fails the test unless it exits 0."""
+  exe = shutil.which("mjlab-psm")
+  assert exe, "the `mjlab-psm` console script is not installed"
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  return subprocess.run(
+    [exe, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=900
+  )
+
+
+def _ok(run: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
+  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  return run
+
+
 @pytest.fixture(scope="module")
 def exports(tmp_path_factory):
   return {
@@ -53,24 +68,9 @@ def test_psm_and_vanilla_export_the_same_interface(exports):
 
 def test_training_resumes_from_a_carried_checkpoint(exports, tmp_path):
   """The documented continuation: `mjlab-psm train --resume-from model_N.pt`."""
-  exe = shutil.which("mjlab-psm")
-  assert exe
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
-  cmd = [
-    exe,
-    "train",
-    "--num-envs",
-    "4",
-    "--iterations",
-    "2",
-    "--resume-from",
-    str(ckpt),
-  ]
-  out = subprocess.run(
-    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
-  )
-  assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+  train = ("train", "--num-envs", "4", "--iterations", "2")
+  out = _ok(_psm(*train, "--resume-from", str(ckpt), cwd=tmp_path))
   assert "Loading model checkpoint" in out.stdout
   runs = [p for p in (tmp_path / "logs" / "rsl_rl" / "g1_velocity_psm").iterdir()]
   new = [p for p in runs if not p.name.startswith("resumed_")]
@@ -108,23 +108,10 @@ def test_psm_forks_from_a_vanilla_checkpoint(exports, tmp_path):
   with pytest.raises(ValueError, match="positive"):
     widen_critic(state, 0)
 
-  exe = shutil.which("mjlab-psm")
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
-  cmd = [exe, "train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt)]
-  out = subprocess.run(
-    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
-  )
-  assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+  train = ("train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt))
+  out = _ok(_psm(*train, cwd=tmp_path))
   assert "Loading model checkpoint" in out.stdout
-  cmd[-2] = "--task"
-  cmd[-1] = "G1-Velocity-Vanilla"
-  out = subprocess.run(
-    [*cmd, "--fork-from", str(ckpt)],
-    cwd=tmp_path,
-    env=env,
-    capture_output=True,
-    text=True,
-  )
+  out = _psm(*train, "--task", "G1-Velocity-Vanilla", cwd=tmp_path)
   assert out.returncode != 0 and "has no style target" in out.stderr
 
 
@@ -135,19 +122,18 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
 
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
   out = tmp_path / "psm.onnx"
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
-  cmd = [
-    shutil.which("mjlab-psm"),
-    "export",
-    "--checkpoint",
-    str(ckpt),
-    "--out",
-    str(out),
-    "--slim-checkpoint",
-    str(slim := tmp_path / "slim.pt"),
-  ]
-  run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
-  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  slim = tmp_path / "slim.pt"
+  _ok(
+    _psm(
+      "export",
+      "--checkpoint",
+      str(ckpt),
+      "--out",
+      str(out),
+      "--slim-checkpoint",
+      str(slim),
+    )
+  )
   ours = onnx.load(str(out))
   meta = {p.key: p.value for p in ours.metadata_props}
   for key in ("observation_names", "joint_names", "action_scale", "command_names"):
@@ -167,14 +153,6 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
 
   # The slim checkpoint is a third of the size and still resumes.
   assert slim.stat().st_size < 0.5 * ckpt.stat().st_size
-  cmd = [shutil.which("mjlab-psm"), "train", "--num-envs", "4", "--iterations", "1"]
-  run = subprocess.run(
-    [*cmd, "--resume-from", str(slim)],
-    cwd=tmp_path,
-    env=env,
-    capture_output=True,
-    text=True,
-    timeout=900,
-  )
-  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  train = ("train", "--num-envs", "4", "--iterations", "1")
+  run = _ok(_psm(*train, "--resume-from", str(slim), cwd=tmp_path))
   assert "Loading model checkpoint" in run.stdout
