@@ -6,6 +6,8 @@ os.environ["CUDA_VISIBLE_DEVICES"] = ""
 os.environ.setdefault("MJLAB_WARP_QUIET", "1")
 os.environ.setdefault("MUJOCO_GL", "disable")
 
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
@@ -53,3 +55,21 @@ def make_env():
   yield make
   for env in built:
     env.close()
+
+
+@pytest.fixture(scope="session")
+def run_psm():
+  """Run the installed `mjlab-psm ARGS` on CPU; with `ok`, fail unless it exits 0."""
+  exe = shutil.which("mjlab-psm")
+  assert exe, "the `mjlab-psm` console script is not installed"
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+
+  def run(*args: str, cwd=None, ok: bool = True) -> subprocess.CompletedProcess:
+    out = subprocess.run(
+      [exe, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=900
+    )
+    if ok:
+      assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    return out
+
+  return run

@@ -33,21 +33,6 @@ def _train(task: str, cwd) -> dict:
   }
 
 
-def _psm(*args: str, cwd=None) -> subprocess.CompletedProcess:
-  """The installed `mjlab-psm ARGS` on CPU; fails the test unless it exits 0."""
-  exe = shutil.which("mjlab-psm")
-  assert exe, "the `mjlab-psm` console script is not installed"
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
-  return subprocess.run(
-    [exe, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=900
-  )
-
-
-def _ok(run: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-  return run
-
-
 @pytest.fixture(scope="module")
 def exports(tmp_path_factory):
   return {
@@ -66,11 +51,11 @@ def test_psm_and_vanilla_export_the_same_interface(exports):
   assert "psm" not in json.dumps(psm["metadata"]["command_names"])
 
 
-def test_training_resumes_from_a_carried_checkpoint(exports, tmp_path):
+def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
   """The documented continuation: `mjlab-psm train --resume-from model_N.pt`."""
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
   train = ("train", "--num-envs", "4", "--iterations", "2")
-  out = _ok(_psm(*train, "--resume-from", str(ckpt), cwd=tmp_path))
+  out = run_psm(*train, "--resume-from", str(ckpt), cwd=tmp_path)
   assert "Loading model checkpoint" in out.stdout
   runs = [p for p in (tmp_path / "logs" / "rsl_rl" / "g1_velocity_psm").iterdir()]
   new = [p for p in runs if not p.name.startswith("resumed_")]
@@ -80,7 +65,7 @@ def test_training_resumes_from_a_carried_checkpoint(exports, tmp_path):
   assert any(int(n[6:-3]) > done for n in saved), (ckpt, saved)
 
 
-def test_psm_forks_from_a_vanilla_checkpoint(exports, tmp_path):
+def test_psm_forks_from_a_vanilla_checkpoint(exports, run_psm, tmp_path):
   """`--fork-from`: PSM continues a Vanilla run; the widened critic keeps its values."""
   import torch
   from rsl_rl.modules.normalization import EmpiricalNormalization
@@ -109,13 +94,13 @@ def test_psm_forks_from_a_vanilla_checkpoint(exports, tmp_path):
     widen_critic(state, 0)
 
   train = ("train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt))
-  out = _ok(_psm(*train, cwd=tmp_path))
+  out = run_psm(*train, cwd=tmp_path)
   assert "Loading model checkpoint" in out.stdout
-  out = _psm(*train, "--task", "G1-Velocity-Vanilla", cwd=tmp_path)
+  out = run_psm(*train, "--task", "G1-Velocity-Vanilla", cwd=tmp_path, ok=False)
   assert out.returncode != 0 and "has no style target" in out.stderr
 
 
-def test_export_writes_the_runners_onnx(exports, tmp_path):
+def test_export_writes_the_runners_onnx(exports, run_psm, tmp_path):
   """`mjlab-psm export`: a checkpoint alone becomes the policy the runner wrote."""
   import numpy as np
   import onnxruntime as ort
@@ -123,16 +108,14 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
   out = tmp_path / "psm.onnx"
   slim = tmp_path / "slim.pt"
-  _ok(
-    _psm(
-      "export",
-      "--checkpoint",
-      str(ckpt),
-      "--out",
-      str(out),
-      "--slim-checkpoint",
-      str(slim),
-    )
+  run_psm(
+    "export",
+    "--checkpoint",
+    str(ckpt),
+    "--out",
+    str(out),
+    "--slim-checkpoint",
+    str(slim),
   )
   ours = onnx.load(str(out))
   meta = {p.key: p.value for p in ours.metadata_props}
@@ -154,5 +137,5 @@ def test_export_writes_the_runners_onnx(exports, tmp_path):
   # The slim checkpoint is a third of the size and still resumes.
   assert slim.stat().st_size < 0.5 * ckpt.stat().st_size
   train = ("train", "--num-envs", "4", "--iterations", "1")
-  run = _ok(_psm(*train, "--resume-from", str(slim), cwd=tmp_path))
+  run = run_psm(*train, "--resume-from", str(slim), cwd=tmp_path)
   assert "Loading model checkpoint" in run.stdout

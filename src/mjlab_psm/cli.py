@@ -131,12 +131,9 @@ def train(args: Train) -> None:
   if args.save_interval is not None:
     cfg.agent.save_interval = args.save_interval
   if args.motion_file is not None:
-    motion = cfg.env.commands.get("motion")
-    if motion is None or not hasattr(motion, "motion_file"):
-      raise ValueError(f"--motion-file: task {args.task!r} has no motion command")
-    if not args.motion_file.is_file():
-      raise FileNotFoundError(f"--motion-file: no such clip {args.motion_file}")
-    motion.motion_file = str(args.motion_file.resolve())
+    from mjlab_psm.tasks.tracking import use_clip
+
+    use_clip(cfg.env, args.task, args.motion_file)
   if args.resume_from is not None and args.fork_from is not None:
     raise ValueError("--resume-from and --fork-from exclude each other")
   start, widen = args.resume_from, 0

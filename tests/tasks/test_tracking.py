@@ -64,13 +64,20 @@ def clip_csv(tmp_path_factory) -> Path:
   return path
 
 
+def tracking_env(
+  clip: Path, cache: Path, num_envs: int, play: bool = False
+) -> ManagerBasedRlEnv:
+  """G1-Tracking on `clip` (converted into `cache`), on CPU, not yet reset."""
+  cfg = load_env_cfg(TASK, play=play)
+  cfg.scene.num_envs = num_envs
+  cfg.commands["motion"].motion_file = str(clip)
+  cfg.commands["motion"].cache_dir = str(cache)
+  return ManagerBasedRlEnv(cfg=cfg, device="cpu")
+
+
 @pytest.fixture(scope="module")
 def env(clip_csv, tmp_path_factory):
-  cfg = load_env_cfg(TASK)
-  cfg.scene.num_envs = 2
-  cfg.commands["motion"].motion_file = str(clip_csv)
-  cfg.commands["motion"].cache_dir = str(tmp_path_factory.mktemp("cache"))
-  env = ManagerBasedRlEnv(cfg=cfg, device="cpu")
+  env = tracking_env(clip_csv, tmp_path_factory.mktemp("cache"), 2)
   env.reset()
   yield env
   env.close()
@@ -143,11 +150,7 @@ def test_builds_and_steps(
   assert obs["actor"].shape[0] == n and torch.isfinite(obs["actor"]).all()
   assert torch.isfinite(obs["critic"]).all() and torch.isfinite(reward).all()
 
-  cfg = load_env_cfg(TASK, play=True)
-  cfg.scene.num_envs = 1
-  cfg.commands["motion"].motion_file = str(clip_csv)
-  cfg.commands["motion"].cache_dir = str(tmp_path)
-  play = ManagerBasedRlEnv(cfg=cfg, device="cpu")
+  play = tracking_env(clip_csv, tmp_path, 1, play=True)
   try:
     play.reset()
     om, pm = env.observation_manager, play.observation_manager
@@ -230,11 +233,7 @@ def test_imitation_is_one_at_reference(env: ManagerBasedRlEnv) -> None:
 def test_held_out_clip(shared_clips_dir: Path, tmp_path: Path) -> None:
   """A real LAFAN1-G1 walk (read in place, converted into tmp_path)."""
   path = shared_clips_dir / "walk1_subject2.csv"
-  cfg = load_env_cfg(TASK)
-  cfg.scene.num_envs = 2
-  cfg.commands["motion"].motion_file = str(path)
-  cfg.commands["motion"].cache_dir = str(tmp_path)
-  env = ManagerBasedRlEnv(cfg=cfg, device="cpu")
+  env = tracking_env(path, tmp_path, 2)
   try:
     env.reset()
     obs, *_ = env.step(torch.zeros(2, env.action_manager.total_action_dim))
@@ -278,25 +277,20 @@ def test_train_end_to_end(clip_csv: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_psm_cli_trains_tracking_on_a_clip(clip_csv: Path, tmp_path: Path) -> None:
+def test_psm_cli_trains_tracking_on_a_clip(
+  clip_csv: Path, run_psm, tmp_path: Path
+) -> None:
   """`mjlab-psm train --task G1-Tracking --motion-file CLIP` (the GPU recipe)."""
-  cli = Path(sys.executable).parent / "mjlab-psm"
-  cmd = [str(cli), "train", "--task", TASK, "--num-envs", "2", "--iterations", "2"]
-  cmd += ["--motion-file", str(clip_csv), "--seed", "7", "--save-interval", "1"]
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": ""}
-  run = subprocess.run(
-    cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
-  )
-  assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+  train = ("train", "--task", TASK, "--num-envs", "2", "--iterations", "2")
+  clip = ("--motion-file", str(clip_csv), "--seed", "7", "--save-interval", "1")
+  run = run_psm(*train, *clip, cwd=tmp_path)
   assert "seed=7" in run.stdout
   (run_dir,) = (tmp_path / "logs" / "rsl_rl" / "g1_tracking").iterdir()
   assert {"model_0.pt", "model_1.pt"} <= {p.name for p in run_dir.glob("model_*.pt")}
 
 
-def test_psm_cli_refuses_a_clip_for_a_velocity_task(clip_csv: Path) -> None:
-  cli = Path(sys.executable).parent / "mjlab-psm"
-  cmd = [str(cli), "train", "--task", "G1-Velocity-PSM", "--motion-file", str(clip_csv)]
-  env = {**os.environ, "CUDA_VISIBLE_DEVICES": ""}
-  run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+def test_psm_cli_refuses_a_clip_for_a_velocity_task(clip_csv: Path, run_psm) -> None:
+  train = ("train", "--task", "G1-Velocity-PSM", "--motion-file", str(clip_csv))
+  run = run_psm(*train, ok=False)
   assert run.returncode != 0
   assert "has no motion command" in run.stderr

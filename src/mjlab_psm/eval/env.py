@@ -33,9 +33,10 @@ from mjlab.tasks.velocity.mdp import UniformVelocityCommandCfg
 
 from mjlab_psm.features.layout import FPS
 from mjlab_psm.robots import G1, RobotSpec
+from mjlab_psm.tasks.tracking import MOTION, use_clip
+from mjlab_psm.tasks.tracking import tracks_clip as config_tracks_clip
 
 TWIST = "twist"
-MOTION = "motion"
 
 
 class EvalError(ValueError):
@@ -61,14 +62,10 @@ def check_task(task: str) -> None:
     raise EvalError(f"unknown task {task!r}; known: {', '.join(sorted(list_tasks()))}")
 
 
-def _is_tracking(cfg: ManagerBasedRlEnvCfg) -> bool:
-  return hasattr(cfg.commands.get(MOTION), "motion_file")
-
-
 def tracks_clip(task: str) -> bool:
   """Whether `task` tracks a reference clip (a `motion` command with a file)."""
   check_task(task)
-  return _is_tracking(load_env_cfg(task, play=True))
+  return config_tracks_clip(load_env_cfg(task, play=True))
 
 
 def eval_env_cfg(
@@ -78,7 +75,7 @@ def eval_env_cfg(
   limits: None for a tracking task, which plays `clip` (and needs one)."""
   check_task(task)
   cfg = load_env_cfg(task, play=True)
-  if _is_tracking(cfg):
+  if config_tracks_clip(cfg):
     _play_clip(cfg, task, clip)
     limits = None
   elif clip is not None:
@@ -96,9 +93,7 @@ def eval_env_cfg(
 def _play_clip(cfg: ManagerBasedRlEnvCfg, task: str, clip: Path | None) -> None:
   if clip is None:
     raise EvalError(f"task {task!r} tracks a clip: give it one (TASK@CLIP)")
-  if not clip.is_file():
-    raise EvalError(f"task {task!r}: no such clip file {clip}")
-  cfg.commands[MOTION].motion_file = str(clip)
+  use_clip(cfg, task, clip)
 
 
 def _free_command(cfg: ManagerBasedRlEnvCfg, task: str) -> CommandLimits:

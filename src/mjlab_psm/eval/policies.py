@@ -14,18 +14,18 @@ naming the tasks it was likely trained on.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
 import torch
 import yaml
-from mjlab.rl import MjlabOnPolicyRunner
-from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
+from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg
 from tensordict import TensorDict
 
 from mjlab_psm.eval.env import EvalEnv, EvalError, tracks_clip
+from mjlab_psm.tasks.export import actor_runner
 
 DEFAULT_TASK = "G1-Velocity-Vanilla"
 ZERO = "zero"
@@ -88,11 +88,7 @@ def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:
   if not weights:
     raise EvalError(f"policy {spec.name!r}: {spec.path} is not an rsl-rl checkpoint")
   _check_input(spec, env, dims, int(weights[0].shape[1]))
-  runner_cls = load_runner_cls(spec.task) or MjlabOnPolicyRunner
-  runner = runner_cls(env.vec, asdict(env.agent_cfg), device=env.device)
-  runner.load(
-    str(spec.path), load_cfg={"actor": True}, strict=True, map_location=env.device
-  )
+  runner = actor_runner(spec.task, env.vec, spec.path, env.device)
   return runner.get_inference_policy(device=env.device)
 
 

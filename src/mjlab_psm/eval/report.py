@@ -170,6 +170,15 @@ def write_report(metrics: dict, out: Path) -> list[Path]:
   return [path, md, *figures]
 
 
+def _breakdown(pol: dict, field: str, keys: list[str]):
+  """(key, policy, entry) of `field` ("per_scenario" / "per_disturbance"),
+  key by key, skipping policies that have no entry for a key."""
+  for key in keys:
+    for name, e in pol.items():
+      if x := e[field].get(key):
+        yield key, name, x
+
+
 def _pm(s: dict | None, digits: int = 3) -> str:
   if not s or s.get("mean") is None:
     return "n/a"
@@ -211,15 +220,12 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| --- | --- | --- | --- | --- | --- | --- | --- |",
   ]
   scenarios = sorted({s for e in pol.values() for s in e["per_scenario"]})
-  for s in scenarios:
-    for name, e in pol.items():
-      x = e["per_scenario"].get(s)
-      if x:
-        lines.append(
-          f"| {s} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
-          f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
-          f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
-        )
+  for s, name, x in _breakdown(pol, "per_scenario", scenarios):
+    lines.append(
+      f"| {s} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
+      f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
+      f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
+    )
   lines += [
     "",
     "## Per disturbance",
@@ -229,15 +235,12 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| --- | --- | --- | --- | --- | --- | --- |",
   ]
   kinds = list(dict.fromkeys(k for e in pol.values() for k in e["per_disturbance"]))
-  for k in kinds:
-    for name, e in pol.items():
-      x = e["per_disturbance"].get(k)
-      if x:
-        lines.append(
-          f"| {k} | {name} | {x['disturbances']} | {_pm(x['fall_rate'], 1)} "
-          f"| {_pm(x['t_vel'], 2)} | {_pm(x['post_disturbance_velocity_error'])} "
-          f"| {x['recovered']} / {x['censored']} / {x['fell']} |"
-        )
+  for k, name, x in _breakdown(pol, "per_disturbance", kinds):
+    lines.append(
+      f"| {k} | {name} | {x['disturbances']} | {_pm(x['fall_rate'], 1)} "
+      f"| {_pm(x['t_vel'], 2)} | {_pm(x['post_disturbance_velocity_error'])} "
+      f"| {x['recovered']} / {x['censored']} / {x['fell']} |"
+    )
   env = {n: e["envelope"] for n, e in pol.items() if e["envelope"]}
   if env:
     lines += [

@@ -18,6 +18,7 @@ from mjlab.rl.exporter_utils import attach_metadata_to_onnx, get_base_metadata
 from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
 
 from mjlab_psm.tasks.runner import drop_training_only_commands
+from mjlab_psm.tasks.tracking import tracks_clip, use_clip
 
 
 def slim_checkpoint(checkpoint: Path, out: Path) -> Path:
@@ -37,6 +38,19 @@ def slim_checkpoint(checkpoint: Path, out: Path) -> Path:
   return out
 
 
+def actor_runner(
+  task: str, vec: RslRlVecEnvWrapper, checkpoint: Path, device: str
+) -> MjlabOnPolicyRunner:
+  """`task`'s runner on `vec` with `checkpoint`'s actor loaded (mapped to
+  `device`): what inference and export need, whatever device trained it."""
+  runner_cls = load_runner_cls(task) or MjlabOnPolicyRunner
+  runner = runner_cls(vec, asdict(load_rl_cfg(task)), device=device)
+  runner.load(
+    str(checkpoint), load_cfg={"actor": True}, strict=True, map_location=device
+  )
+  return runner
+
+
 def export_onnx(
   task: str, checkpoint: Path, out: Path, motion_file: Path | None = None
 ) -> Path:
@@ -49,18 +63,14 @@ def export_onnx(
     raise ValueError(f"{out}: the output must end in .onnx")
   env_cfg = load_env_cfg(task, play=True)
   env_cfg.scene.num_envs = 1
-  motion = env_cfg.commands.get("motion")
-  if motion is not None:
-    if motion_file is None:
-      raise ValueError(f"task {task!r} tracks a clip: give its --motion-file")
-    motion.motion_file = str(motion_file)
-  agent_cfg = load_rl_cfg(task)
+  if tracks_clip(env_cfg) and motion_file is None:
+    raise ValueError(f"task {task!r} tracks a clip: give its --motion-file")
+  if motion_file is not None:
+    use_clip(env_cfg, task, motion_file)
   env = ManagerBasedRlEnv(cfg=env_cfg, device="cpu")
   try:
-    vec = RslRlVecEnvWrapper(env, clip_actions=agent_cfg.clip_actions)
-    runner_cls = load_runner_cls(task) or MjlabOnPolicyRunner
-    runner = runner_cls(vec, asdict(agent_cfg), device="cpu")
-    runner.load(str(checkpoint), load_cfg={"actor": True}, map_location="cpu")
+    vec = RslRlVecEnvWrapper(env, clip_actions=load_rl_cfg(task).clip_actions)
+    runner = actor_runner(task, vec, checkpoint, "cpu")
     out.parent.mkdir(parents=True, exist_ok=True)
     runner.export_policy_to_onnx(str(out.parent), out.name)
     attach_metadata_to_onnx(str(out), get_base_metadata(env, checkpoint.stem))

@@ -48,6 +48,7 @@ from __future__ import annotations
 
 from copy import deepcopy
 from dataclasses import fields
+from pathlib import Path
 
 from mjlab.envs import ManagerBasedRlEnvCfg
 from mjlab.managers.curriculum_manager import CurriculumTermCfg
@@ -75,6 +76,21 @@ MOTION = "motion"
 TWIST = "twist"
 """Name the velocity tasks' rewards and `command` observation read."""
 IMITATION = "imitation_upper_body"
+
+
+def tracks_clip(env_cfg: ManagerBasedRlEnvCfg) -> bool:
+  """Whether the config has a motion command that plays a clip file."""
+  return hasattr(env_cfg.commands.get(MOTION), "motion_file")
+
+
+def use_clip(env_cfg: ManagerBasedRlEnvCfg, task: str, clip: Path) -> None:
+  """Point a tracking config's motion command at `clip` (LAFAN1-G1 CSV,
+  BONES-SEED CSV or npz); refuses a task without one and a missing file."""
+  if not tracks_clip(env_cfg):
+    raise ValueError(f"task {task!r} has no motion command: it tracks no clip")
+  if not clip.is_file():
+    raise FileNotFoundError(f"task {task!r}: no such clip {clip}")
+  env_cfg.commands[MOTION].motion_file = str(clip.resolve())
 
 
 def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
