@@ -174,12 +174,18 @@ class PredictorTrain:
   """Validation clips (split by clip); default: the last training clip."""
   no_symmetry: bool = False
   """Ablation: train without the mirror-symmetry loss."""
+  center_history: bool = False
+  """Feed the GRU each window's joints minus their window mean (a new model;
+  ignored with --resume, which keeps the checkpoint's model config)."""
+  no_calibration: bool = False
+  """Export the network's raw forecast, without the shrinkage toward the
+  training mean fitted on the validation clips."""
   resume: Path | None = None
   """Checkpoint to continue from (same data and split)."""
 
 
 def predictor_train(args: PredictorTrain) -> None:
-  from mjlab_psm.predictor import TrainConfig, format_table
+  from mjlab_psm.predictor import PredictorConfig, TrainConfig, format_table
   from mjlab_psm.predictor import train as train_predictor
 
   cfg = TrainConfig(
@@ -188,9 +194,14 @@ def predictor_train(args: PredictorTrain) -> None:
     seed=args.seed,
     val_clips=args.val_clips or None,
     lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
+    calibrate=not args.no_calibration,
   )
   result = train_predictor(
-    _dataset(args.data, exclude=args.exclude), args.out, cfg, resume=args.resume
+    _dataset(args.data, exclude=args.exclude),
+    args.out,
+    cfg,
+    model_cfg=PredictorConfig(center_history=True) if args.center_history else None,
+    resume=args.resume,
   )
   print(format_table(result.metrics))
   print(f"wrote {result.predictor_path} and {result.model_card_path}")

@@ -18,6 +18,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
   data = training.get("data", {})
   cfg = training.get("config", {})
   metrics = training.get("metrics")
+  net = metadata.get("model_config", {})
   lines = [
     f"# PSM motion predictor ({metadata['robot']})",
     "",
@@ -50,8 +51,12 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     f"- smoothness weights: waist {cfg.get('smooth_waist', '?')}, "
     f"foot {cfg.get('smooth_foot', '?')}, duty {cfg.get('smooth_duty', '?')}; "
     f"seed {cfg.get('seed', '?')}",
+    f"- network: GRU {net.get('gru_hidden', '?')} x {net.get('gru_layers', '?')} "
+    f"layer(s), MLP {list(net.get('mlp_hidden', []))}, centred history "
+    f"{net.get('center_history', '?')}",
     "",
   ]
+  lines += _calibration(metadata.get("calibration"), metadata["target_names"])
   lines += _metrics(metrics, f"{training.get('metrics_split', '?')} split")
   return "\n".join(lines) + "\n"
 
@@ -65,6 +70,29 @@ def write_model_card(path: str | Path, metadata: Mapping[str, Any]) -> Path:
 def evaluation_section(results: Mapping[str, Any], clips: list[str]) -> str:
   """Markdown for `evaluate_predictor` results on `clips`, to append to a card."""
   return "\n".join(_metrics(results, f"evaluation on {', '.join(clips)}")) + "\n"
+
+
+def _calibration(c: Mapping[str, Any] | None, names: list[str]) -> list[str]:
+  if not c:
+    return ["## Calibration", "", "none: the forecast is the network's output", ""]
+  lines = [
+    "## Calibration",
+    "",
+    f"forecast = {c['toward']} + a * (network output - {c['toward']}), a per "
+    f"channel (shared by mirror pairs), fitted by least squares on "
+    f"{', '.join(c['clips'])}.",
+  ]
+  before = c.get("uncalibrated_metrics")
+  if before:
+    lines.append(
+      f"Upper-body RMSE there without calibration: "
+      f"{before['upper_body_rmse']['predictor']:.4f} rad (the metrics below "
+      "are calibrated on the same clips, so they flatter it)."
+    )
+  lines += ["", "| channel | a |", "|---|---|"]
+  scale = c["output_scale"]
+  lines += [f"| {n} | {a:.3f} |" for n, a in zip(names, scale, strict=True)]
+  return lines + [""]
 
 
 def _metrics(m: Mapping[str, Any] | None, split: str) -> list[str]:

@@ -57,7 +57,7 @@ def evaluate_predictor(
   num_upper = ds.num_upper
   names = ds.target_names
 
-  pred = _predict(predictor, ds.history, ds.command, batch_size)
+  pred = predict_windows(predictor, ds.history, ds.command, batch_size)
   target = ds.target.astype(np.float64)
   mean_pose = np.broadcast_to(predictor.normalization("target_mean"), target.shape)
   linear = None
@@ -68,7 +68,7 @@ def evaluate_predictor(
   m_hist = predictor.mirror("history")
   m_cmd = predictor.mirror("command")
   m_tgt = predictor.mirror("target")
-  pred_of_mirror = _predict(
+  pred_of_mirror = predict_windows(
     predictor, m_hist.apply(ds.history), m_cmd.apply(ds.command), batch_size
   )
   sym = np.linalg.norm(
@@ -139,9 +139,13 @@ def _check_compatible(p: LoadedPredictor, ds: PredictorDataset) -> None:
     raise ValueError(f"{ds.source}: history_len/horizon differ from the predictor's")
 
 
-def _predict(
-  p: LoadedPredictor, history: np.ndarray, command: np.ndarray, batch_size: int
+def predict_windows(
+  p: LoadedPredictor,
+  history: np.ndarray,
+  command: np.ndarray,
+  batch_size: int = 4096,
 ) -> np.ndarray:
+  """Raw forecasts (N, horizon, D), float64, in batches of `batch_size`."""
   out = []
   for i in range(0, len(history), batch_size):
     h = torch.as_tensor(

@@ -33,8 +33,13 @@ def predictor_metadata(
   model_cfg: PredictorConfig,
   *,
   training: Mapping[str, Any] | None = None,
+  calibration: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-  """Everything a consumer needs to feed the predictor and read its output."""
+  """Everything a consumer needs to feed the predictor and read its output.
+
+  `calibration` (from `calibration.calibration_summary`) records the shrinkage
+  the module's `output_scale` applies; None means the scale is all ones.
+  """
   meta: dict[str, Any] = {
     "format_version": FORMAT_VERSION,
     "code_version": __version__,
@@ -53,6 +58,8 @@ def predictor_metadata(
   }
   if training is not None:
     meta["training"] = dict(training)
+  if calibration is not None:
+    meta["calibration"] = dict(calibration)
   return meta
 
 

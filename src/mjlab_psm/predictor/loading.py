@@ -74,6 +74,11 @@ class LoadedPredictor:
   def fps(self) -> float:
     return float(self.metadata["fps"])
 
+  @property
+  def calibration(self) -> dict[str, Any] | None:
+    """Shrinkage toward the training mean the module applies (None: none)."""
+    return self.metadata.get("calibration")
+
   def normalization(self, name: str) -> np.ndarray:
     """A stat such as "target_mean", as float32."""
     return np.asarray(self.metadata["normalization"][name], dtype=np.float32)

@@ -47,6 +47,8 @@ class MotionPredictor(nn.Module):
   `forward` takes raw history (B, history_len, 17) and command (B, 18) and
   returns raw targets (B, horizon, 25); normalisation stats are buffers, so the
   exported file is self-contained. Training works on `forward_normalized`.
+  `forward` also applies `output_scale`, per-channel shrinkage of the forecast
+  toward `target_mean` (ones until `train` calibrates it on held-out clips).
 
   The GRU is a stack of one-layer `nn.GRU`s. Eagerly they run as usual (with
   cuDNN's flattened weights on GPU); scripted, each runs through `torch.gru` on
@@ -101,6 +103,17 @@ class MotionPredictor(nn.Module):
       if value.shape != (sizes[group],):
         raise ValueError(f"{name} must have shape ({sizes[group]},), got {value.shape}")
       self.register_buffer(name, value.clone())
+    self.register_buffer("output_scale", torch.ones(cfg.target_dim))
+
+  def set_output_scale(self, scale: np.ndarray | Tensor) -> None:
+    """Forecast becomes target_mean + scale * (uncalibrated - target_mean)."""
+    value = torch.as_tensor(scale, dtype=torch.float32)
+    if value.shape != self.output_scale.shape:
+      raise ValueError(
+        f"output_scale must have shape {tuple(self.output_scale.shape)}, "
+        f"got {tuple(value.shape)}"
+      )
+    self.output_scale.copy_(value)
 
   def normalize_inputs(self, history: Tensor, command: Tensor) -> tuple[Tensor, Tensor]:
     return (
@@ -142,4 +155,5 @@ class MotionPredictor(nn.Module):
     if command.dim() != 2 or command.shape[1] != self.command_dim:
       raise ValueError("command must be (batch, command_dim)")
     h, c = self.normalize_inputs(history, command)
-    return self.forward_normalized(h, c) * self.target_std + self.target_mean
+    scale = self.target_std * self.output_scale
+    return self.forward_normalized(h, c) * scale + self.target_mean

@@ -17,6 +17,7 @@ from typing import Any
 import torch
 from tqdm import tqdm
 
+from mjlab_psm.predictor.calibration import calibration_summary, fit_calibration
 from mjlab_psm.predictor.card import write_model_card
 from mjlab_psm.predictor.dataset import (
   VELOCITY_DIM,
@@ -57,6 +58,10 @@ class TrainConfig:
   device: str = "cpu"
   val_clips: tuple[str, ...] | None = None
   """Held-out clip names; None holds out the last clip in sorted order."""
+  calibrate: bool = True
+  """After training, fit per-channel shrinkage toward the training mean on the
+  held-out clips (`calibration.fit_calibration`); the exported file applies
+  it. Without held-out clips there is nothing to fit it on, and it is skipped."""
   eval_every: int = 1000
   checkpoint_every: int = 5000
   log_every: int = 50
@@ -78,7 +83,8 @@ class TrainResult:
   step: int
   val_clips: tuple[str, ...]
   metrics: dict[str, Any]
-  """`evaluate_predictor` on the held-out clips (training clips if none)."""
+  """`evaluate_predictor` on the held-out clips (training clips if none), of
+  the exported (calibrated, if so configured) model."""
 
 
 class Trainer:
@@ -155,7 +161,10 @@ class Trainer:
     }
 
   def load_state_dict(self, state: Mapping[str, Any]) -> None:
-    self.model.load_state_dict(state["model"])
+    # Checkpoints from before calibration existed lack output_scale; training
+    # always runs uncalibrated, so ones is what they meant.
+    ones = {"output_scale": torch.ones_like(self.model.output_scale)}
+    self.model.load_state_dict({**ones, **state["model"]})
     self.optimizer.load_state_dict(state["optimizer"])
     self.step = int(state["step"])
     if state["generator_device"] == self.device.type:
@@ -233,6 +242,15 @@ def train(
 
   eval_ds = val_ds if val_ds is not None else train_ds
   metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
+  split = "validation" if val_ds is not None else "train"
+  calibration = None
+  if cfg.calibrate and val_ds is not None:
+    scale = fit_calibration(view, val_ds)
+    calibration = calibration_summary(scale, val_ds.present_clips)
+    calibration["uncalibrated_metrics"] = metrics
+    trainer.model.set_output_scale(scale)
+    metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
+    split = "calibrated validation"
   writer.add_scalar(
     "final/upper_body_rmse", metrics["upper_body_rmse"]["predictor"], trainer.step
   )
@@ -242,10 +260,12 @@ def train(
     "final_step": trainer.step,
     "final_train_losses": last_train,
     "metrics": metrics,
-    "metrics_split": "validation" if val_ds is not None else "train",
+    "metrics_split": split,
     "data": _data_summary(ds, train_ds, val_ds),
   }
-  metadata = predictor_metadata(ds, model_cfg, training=training)
+  metadata = predictor_metadata(
+    ds, model_cfg, training=training, calibration=calibration
+  )
   predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
   card = write_model_card(out / "predictor.md", metadata)
   return TrainResult(
