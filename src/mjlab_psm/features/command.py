@@ -40,27 +40,20 @@ def command_cues(twist_seq: torch.Tensor, dt: float) -> torch.Tensor:
     twist_seq[..., :horizon, 1],
     twist_seq[..., :horizon, 2],
   )
-  yaw_before = torch.cumsum(wz * dt, dim=-1) - wz * dt
+  turn = wz * dt
+  yaw = torch.cumsum(turn, dim=-1)
+  yaw_before = yaw - turn
   c, s = torch.cos(yaw_before), torch.sin(yaw_before)
   dx = torch.cumsum((c * vx - s * vy) * dt, dim=-1)
   dy = torch.cumsum((s * vx + c * vy) * dt, dim=-1)
-  yaw = torch.cumsum(wz * dt, dim=-1)
-  parts = [twist_seq[..., 0, :]]
-  for la in LOOKAHEADS:
-    i = la - 1
-    parts.append(
-      torch.stack(
-        [
-          dx[..., i],
-          dy[..., i],
-          torch.cos(yaw[..., i]),
-          torch.sin(yaw[..., i]),
-          yaw[..., i],
-        ],
-        dim=-1,
-      )
-    )
-  return torch.cat(parts, dim=-1)
+  # Pick the lookahead steps first (as views), so cos / sin and the stacking
+  # run once over all lookaheads: few small ops per simulator step.
+  at = torch.stack(
+    [t[..., la - 1] for la in LOOKAHEADS for t in (dx, dy, yaw)], dim=-1
+  ).unflatten(-1, (len(LOOKAHEADS), 3))
+  d_x, d_y, d_yaw = at[..., 0], at[..., 1], at[..., 2]
+  block = torch.stack([d_x, d_y, torch.cos(d_yaw), torch.sin(d_yaw), d_yaw], dim=-1)
+  return torch.cat([twist_seq[..., 0, :], block.flatten(-2)], dim=-1)
 
 
 def constant_twist(twist: torch.Tensor) -> torch.Tensor:

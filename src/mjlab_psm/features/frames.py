@@ -9,23 +9,16 @@ from __future__ import annotations
 import torch
 from mjlab.utils.lab_api.math import quat_apply, quat_apply_inverse, yaw_quat
 
-_X = (1.0, 0.0, 0.0)
 
+def x_axis(quat: torch.Tensor) -> torch.Tensor:
+  """World direction (..., 3) of the body's x axis.
 
-def heading(quat: torch.Tensor) -> torch.Tensor:
-  """Yaw angle (rad) of the body's x axis in the world, (...,)."""
-  x = quat_apply(
-    quat, torch.tensor(_X, device=quat.device).expand(quat.shape[:-1] + (3,))
-  )
-  return torch.atan2(x[..., 1], x[..., 0])
-
-
-def pitch_of_x_axis(quat: torch.Tensor) -> torch.Tensor:
-  """Elevation of the body's x axis below the horizon (rad; toe down is positive)."""
-  x = quat_apply(
-    quat, torch.tensor(_X, device=quat.device).expand(quat.shape[:-1] + (3,))
-  )
-  return torch.atan2(-x[..., 2], torch.linalg.norm(x[..., :2], dim=-1))
+  The unit vector is built on the quaternion's device, so a per-step call
+  copies nothing from the host.
+  """
+  x = torch.zeros_like(quat[..., 1:])
+  x[..., 0] = 1.0
+  return quat_apply(quat, x)
 
 
 def wrap_to_pi(angle: torch.Tensor) -> torch.Tensor:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import torch
 
-from mjlab_psm.features.frames import heading, pitch_of_x_axis, wrap_to_pi
+from mjlab_psm.features.frames import wrap_to_pi, x_axis
 
 GAIT_NAMES = (
   "step_length",
@@ -57,7 +57,7 @@ def foot_contact(
   """Contact flags (..., T, 2) from sole positions (..., T, 2, 3)."""
   step = foot_pos_w[..., 1:, :, :2] - foot_pos_w[..., :-1, :, :2]
   speed = torch.linalg.norm(step, dim=-1) * fps
-  speed = torch.cat([torch.zeros_like(speed[..., :1, :]), speed], dim=-2)
+  speed = torch.nn.functional.pad(speed, (0, 0, 1, 0))
   return (foot_pos_w[..., 2] < rule.height) & (speed < rule.speed)
 
 
@@ -79,23 +79,20 @@ def gait_descriptors(
   foot_quat_w: torch.Tensor,
   duty: torch.Tensor,
 ) -> torch.Tensor:
-  """Descriptors (..., 8) from root (..., 3|4), feet (..., 2, 3|4) and duty (...,)."""
-  yaw = heading(root_quat)
-  h = torch.stack([torch.cos(yaw), torch.sin(yaw)], dim=-1)
-  lat = torch.stack([-h[..., 1], h[..., 0]], dim=-1)
+  """Descriptors (..., 8) from root (..., 3|4), feet (..., 2, 3|4) and duty (...,).
+
+  Root and feet go through one batched x-axis rotation, and both separations
+  through one product, so a simulator step issues few small ops.
+  """
+  x = x_axis(torch.cat([root_quat.unsqueeze(-2), foot_quat_w], dim=-2))
+  yaw = torch.atan2(x[..., 1], x[..., 0])  # (..., 3): root, left, right
+  c, s = torch.cos(yaw[..., 0]), torch.sin(yaw[..., 0])
+  axes = torch.stack([c, s, -s, c], dim=-1).unflatten(-1, (2, 2))  # h, l = z x h
   sep = foot_pos_w[..., 0, :2] - foot_pos_w[..., 1, :2]
-  pitch = pitch_of_x_axis(foot_quat_w)
-  foot_yaw = wrap_to_pi(heading(foot_quat_w) - yaw.unsqueeze(-1))
-  return torch.stack(
-    [
-      (sep * h).sum(-1).abs(),
-      (sep * lat).sum(-1).abs(),
-      pitch[..., 0],
-      pitch[..., 1],
-      foot_yaw[..., 0],
-      foot_yaw[..., 1],
-      root_pos[..., 2],
-      duty,
-    ],
-    dim=-1,
+  length_width = (sep.unsqueeze(-2) * axes).sum(-1).abs()
+  feet_x = x[..., 1:, :]
+  pitch = torch.atan2(-feet_x[..., 2], torch.linalg.norm(feet_x[..., :2], dim=-1))
+  foot_yaw = wrap_to_pi(yaw[..., 1:] - yaw[..., :1])
+  return torch.cat(
+    [length_width, pitch, foot_yaw, root_pos[..., 2:], duty.unsqueeze(-1)], dim=-1
   )

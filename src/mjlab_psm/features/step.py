@@ -11,6 +11,19 @@ from mjlab_psm.features.gait import gait_descriptors
 from mjlab_psm.features.layout import FeatureLayout
 
 
+def _columns(x: torch.Tensor, ids: tuple[int, ...]) -> list[torch.Tensor]:
+  """`x[..., ids]` as views of its contiguous runs, to concatenate with the rest.
+
+  Indexing with the list instead would copy it to the device on every call.
+  """
+  runs, start = [], 0
+  for i in range(1, len(ids) + 1):
+    if i == len(ids) or ids[i] != ids[i - 1] + 1:
+      runs.append(x[..., ids[start] : ids[i - 1] + 1])
+      start = i
+  return runs
+
+
 def history_step(
   layout: FeatureLayout,
   joint_pos: torch.Tensor,
@@ -24,8 +37,8 @@ def history_step(
   `joint_pos` is (..., J) in robot order; `twist` is `yaw_frame_twist(...)`.
   """
   feet = points_in_root_frame(root_pos, root_quat, foot_pos_w)
-  joints = joint_pos[..., list(layout.history_joint_ids)]
-  return torch.cat([joints, feet.flatten(-2), twist], dim=-1)
+  joints = _columns(joint_pos, layout.history_joint_ids)
+  return torch.cat([*joints, feet.flatten(-2), twist], dim=-1)
 
 
 def target_step(
@@ -38,6 +51,6 @@ def target_step(
   duty: torch.Tensor,
 ) -> torch.Tensor:
   """(..., 25): upper-body joint angles, then the 8 gait descriptors."""
-  upper = joint_pos[..., list(layout.upper_body_joint_ids)]
+  upper = _columns(joint_pos, layout.upper_body_joint_ids)
   gait = gait_descriptors(root_pos, root_quat, foot_pos_w, foot_quat_w, duty)
-  return torch.cat([upper, gait], dim=-1)
+  return torch.cat([*upper, gait], dim=-1)

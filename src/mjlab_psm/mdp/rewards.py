@@ -1,6 +1,6 @@
 """PSM's matching rewards: exponential kernels against the frozen predictor.
 
-Both read the forecast from the `StyleState` command term, so they hold no
+All read the forecast from the `StyleState` command term, so they hold no
 state of their own and may sit at weight 0 (mjlab then skips them) without
 freezing anything. Until a forecast from a full 25-step history exists after a
 reset, and wherever a value is not finite, the reward is 0 (and counted).
@@ -8,6 +8,7 @@ reset, and wherever a value is not finite, the reward is 0 (and counted).
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import torch
@@ -15,16 +16,21 @@ from mjlab.managers.reward_manager import RewardTermCfg
 
 from mjlab_psm.features.gait import GAIT_NAMES
 from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
-from mjlab_psm.mdp.style_state import StyleState
+from mjlab_psm.mdp.style_state import StyleState, index_or_slice
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
 
 
 def _masked(state: StyleState, reward: torch.Tensor) -> torch.Tensor:
-  finite = torch.isfinite(reward)
-  state.nonfinite_rewards += (~finite).sum()
-  return torch.where(state.forecast_valid & finite, reward, 0.0)
+  """Zero where no forecast is valid or the reward is NaN, and count the NaN.
+
+  The kernels map any error, even an infinite one, into [0, 1] or NaN, so NaN
+  is the one non-finite value there is to catch.
+  """
+  nan = torch.isnan(reward)
+  state.nonfinite_rewards += nan.sum()
+  return torch.where(state.forecast_valid & ~nan, reward, 0.0)
 
 
 class style_upper_body:
@@ -40,7 +46,9 @@ class style_upper_body:
     names = [state.layout.target_names[i] for i in range(state.layout.num_upper)]
     sigma = joint_sigmas(cfg.params["sigma"], names)
     self.sigma = torch.tensor(sigma, device=env.device)
-    self.upper_ids = [state.joint_ids[i] for i in state.layout.upper_body_joint_ids]
+    self.upper_ids = index_or_slice(
+      [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
+    )
 
   def __call__(
     self, env: ManagerBasedRlEnv, command_name: str, sigma: dict[str, float] | float
@@ -52,16 +60,30 @@ class style_upper_body:
     return _masked(state, pose_kernel(q, target, self.sigma))
 
 
-def style_gait(
-  env: ManagerBasedRlEnv, command_name: str, descriptor: str, sigma: float
-) -> torch.Tensor:
+class style_gait:
   """r_gait,i = exp(-(b_i - bhat_i)^2 / sigma_i^2) for one gait descriptor.
 
-  b_i is measured from the simulator by the feature code used on clips.
+  b_i is measured from the simulator by the feature code used on clips, once
+  per step for all gait rewards (`StyleState.style_error`), and so is the mask.
   """
-  if descriptor not in GAIT_NAMES:
-    raise KeyError(f"unknown gait descriptor {descriptor!r}; known: {GAIT_NAMES}")
-  state: StyleState = env.command_manager.get_term(command_name)
-  i = state.layout.num_upper + GAIT_NAMES.index(descriptor)
-  err = (state.measure_cached()[:, i] - state.command[:, i]) / sigma
-  return _masked(state, torch.exp(-err.square()))
+
+  def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
+    descriptor, sigma = cfg.params["descriptor"], cfg.params["sigma"]
+    if descriptor not in GAIT_NAMES:
+      raise KeyError(f"unknown gait descriptor {descriptor!r}; known: {GAIT_NAMES}")
+    if not (math.isfinite(sigma) and sigma != 0):
+      # Then a NaN reward is exactly a NaN error, which the shared mask catches.
+      raise ValueError(f"sigma of {descriptor} must be finite and non-zero: {sigma}")
+    state = env.command_manager.get_term(cfg.params["command_name"])
+    assert isinstance(state, StyleState), "command_name must name a StyleState term"
+    self.column = state.layout.num_upper + GAIT_NAMES.index(descriptor)
+
+  def __call__(
+    self, env: ManagerBasedRlEnv, command_name: str, descriptor: str, sigma: float
+  ) -> torch.Tensor:
+    del descriptor
+    state: StyleState = env.command_manager.get_term(command_name)
+    err, nan, payable = state.style_error()
+    i = self.column
+    state.nonfinite_rewards += nan[:, i].sum()
+    return torch.where(payable[:, i], torch.exp(-(err[:, i] / sigma).square()), 0.0)

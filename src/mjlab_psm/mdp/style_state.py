@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import torch
 from mjlab.entity import Entity
 from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
+from mjlab.utils.lab_api.math import quat_from_matrix
 
 from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.frames import yaw_frame_twist
@@ -69,6 +70,19 @@ class StyleState(CommandTerm):
     self.robot: Entity = env.scene[cfg.entity_name]
     self.joint_ids = self.robot.find_joints(spec.joint_names, preserve_order=True)[0]
     self.foot_site_ids = self.robot.find_sites(spec.foot_sites, preserve_order=True)[0]
+    indexing, model = self.robot.indexing, self.robot.data.model
+    self._qpos_ids = index_or_slice(
+      indexing.joint_q_adr[self.joint_ids].tolist(), self.device
+    )
+    self._root_body = indexing.root_body_id
+    sites = indexing.site_ids[self.foot_site_ids]
+    self._foot_sites = index_or_slice(sites.tolist(), self.device)
+    unrotated = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device)
+    self._feet_on_body_frame = bool(
+      torch.all(model.site_quat[..., sites, :] == unrotated)
+    )
+    """Sole sites unrotated on their bodies (G1): the body quaternion is the foot's."""
+    self._foot_bodies = index_or_slice(model.site_bodyid[sites].tolist(), self.device)
     self.predictor = load_style_predictor(cfg.predictor_path, self.layout, self.device)
     n, dev = self.num_envs, self.device
     n_hist, n_tgt = len(self.layout.history_names), len(self.layout.target_names)
@@ -88,8 +102,9 @@ class StyleState(CommandTerm):
     """Forecasts discarded because the predictor's input or output was NaN/inf."""
     self.nonfinite_rewards = torch.zeros((), dtype=torch.long, device=dev)
     """Style rewards zeroed because they were NaN/inf (counted by the rewards)."""
-    self._measured_at = -1
-    self._measured_now = torch.zeros(n, n_tgt, device=dev)
+    self._error_at = -1
+    unset = torch.zeros(n, n_tgt, dtype=torch.bool, device=dev)
+    self._error = (torch.zeros(n, n_tgt, device=dev), unset, unset)
     self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
     self._err_steps = torch.zeros(n, device=dev)
 
@@ -104,43 +119,71 @@ class StyleState(CommandTerm):
     Reward terms run before the state advances, so they measure the present
     from the current pose plus the stored contact window.
     """
-    return self._measure_now(slice(None), self._kinematics(slice(None)))[0]
+    return self._measure_now(..., self._kinematics(...))[0]
 
-  def measure_cached(self) -> torch.Tensor:
-    """`measure()` once per env step, shared by all gait rewards of that step."""
-    if self._measured_at != self._env.common_step_counter:
-      self._measured_now = self.measure()
-      self._measured_at = self._env.common_step_counter
-    return self._measured_now
+  def style_error(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """`measure()` against the style target, once per env step for all gait rewards.
+
+    Returns (N, 25) each: the error, where it is NaN, and where a reward may be
+    paid (a valid forecast and an error that is not NaN).
+    """
+    if self._error_at != self._env.common_step_counter:
+      err = self.measure() - self.command
+      nan = torch.isnan(err)
+      self._error = (err, nan, self.forecast_valid[:, None] & ~nan)
+      self._error_at = self._env.common_step_counter
+    return self._error
 
   def reset(self, env_ids: torch.Tensor | slice | None) -> dict[str, float]:
     extras = super().reset(env_ids)
+    # Resets come nearly every step with thousands of envs: one device-to-host
+    # transfer for all the metrics below, no boolean indexing.
     steps = self._err_steps[env_ids]
     seen = steps > 0
-    if seen.any():
-      mean = (self._err_sum[env_ids][seen] / steps[seen, None]).mean(0)
-      extras["upper_body_rmse"] = mean[0].item()
+    per_env = self._err_sum[env_ids] / steps.clamp_min(1.0)[:, None]
+    packed = torch.cat(
+      [
+        torch.where(seen[:, None], per_env, 0.0).sum(0).double(),
+        seen.sum().double()[None],
+        self.nonfinite_count.double()[None],
+        self.nonfinite_rewards.double()[None],
+      ]
+    ).tolist()
+    *err_sums, n_seen, nonfinite_forecasts, nonfinite_rewards = packed
+    if n_seen > 0:
+      extras["upper_body_rmse"] = err_sums[0] / n_seen
       for i, name in enumerate(GAIT_NAMES):
-        extras[f"{name}_abs_error"] = mean[1 + i].item()
-    extras["nonfinite_forecasts"] = float(self.nonfinite_count.item())
-    extras["nonfinite_rewards"] = float(self.nonfinite_rewards.item())
+        extras[f"{name}_abs_error"] = err_sums[1 + i] / n_seen
+    extras["nonfinite_forecasts"] = nonfinite_forecasts
+    extras["nonfinite_rewards"] = nonfinite_rewards
     self._err_sum[env_ids] = 0.0
     self._err_steps[env_ids] = 0.0
     return extras
 
   def _kinematics(self, ids) -> dict[str, torch.Tensor]:
-    d = self.robot.data
+    """The poses the features take, read from the simulator's arrays.
+
+    Views wherever the indices are contiguous, and no orientation conversion
+    where the sole sites are unrotated on their bodies: mjlab's entity
+    properties would convert every site's matrix on each access.
+    """
+    data = self._env.sim.data
+    if self._feet_on_body_frame:
+      foot_quat = data.xquat[ids][:, self._foot_bodies]
+    else:
+      foot_quat = quat_from_matrix(data.site_xmat[ids][:, self._foot_sites])
     return {
-      "joint_pos": d.joint_pos[ids][:, self.joint_ids],
-      "root_pos": d.root_link_pos_w[ids],
-      "root_quat": d.root_link_quat_w[ids],
-      "foot_pos_w": d.site_pos_w[ids][:, self.foot_site_ids],
-      "foot_quat_w": d.site_quat_w[ids][:, self.foot_site_ids],
+      "joint_pos": data.qpos[ids][:, self._qpos_ids],
+      "root_pos": data.xpos[ids][:, self._root_body],
+      "root_quat": data.xquat[ids][:, self._root_body],
+      "foot_pos_w": data.site_xpos[ids][:, self._foot_sites],
+      "foot_quat_w": foot_quat,
     }
 
   def _measure_now(self, ids, k: dict[str, torch.Tensor]):
     """(target vector, contact window ending now) of the current pose `k`."""
-    window = self._window_with(ids, self._contact(ids, k["foot_pos_w"]))
+    contact = self._contact(ids, k["foot_pos_w"])
+    window = torch.cat([self.contacts[ids][:, 1:], contact[:, None]], dim=1)
     return target_step(self.layout, **k, duty=self._duty(ids, window)), window
 
   def _contact(self, ids, foot_pos_w: torch.Tensor) -> torch.Tensor:
@@ -151,16 +194,14 @@ class StyleState(CommandTerm):
       :, -1
     ]
 
-  def _window_with(self, ids, contact: torch.Tensor) -> torch.Tensor:
-    return torch.cat([self.contacts[ids][:, 1:], contact[:, None]], dim=1)
-
   def _duty(self, ids, window: torch.Tensor) -> torch.Tensor:
     """Double-support share of the recorded part of a window ending now."""
     double = (window[..., 0] & window[..., 1]).float().sum(-1)
     return double / torch.clamp(self.steps[ids] + 1, max=window.shape[1])
 
   def _update_command(self, env_ids: torch.Tensor | None) -> None:
-    ids = slice(None) if env_ids is None else env_ids
+    # `x[...]` is one alias op where `x[:]` takes a slice and a stride op.
+    ids = ... if env_ids is None else env_ids
     k = self._kinematics(ids)
     d = self.robot.data
     twist = yaw_frame_twist(
@@ -181,22 +222,21 @@ class StyleState(CommandTerm):
   def _accumulate_errors(self, ids) -> None:
     """Online style error: this step's measurement against last step's forecast."""
     upper = self.layout.num_upper
-    err = self.measured[ids] - self.forecast[ids][:, self.cfg.forecast_step]
-    rmse = err[:, :upper].square().mean(-1).sqrt()
-    row = torch.cat([rmse[:, None], err[:, upper:].abs()], dim=-1)
+    err = self.measured[ids] - self.command[ids]
+    rmse = err[:, :upper].square().mean(-1, keepdim=True).sqrt()
+    row = torch.cat([rmse, err[:, upper:].abs()], dim=-1)
     valid = self.forecast_valid[ids].float()
     self._err_sum[ids] += row * valid[:, None]
     self._err_steps[ids] += valid
 
   def _predict(self, ids) -> None:
     """One batched predictor query; non-finite inputs or outputs are masked."""
+    history, cues = self.history[ids], self.cues[ids]
     with torch.no_grad():
-      out = self.predictor(self.history[ids], self.cues[ids])
-    finite = (
-      torch.isfinite(out).flatten(1).all(-1)
-      & torch.isfinite(self.history[ids]).flatten(1).all(-1)
-      & torch.isfinite(self.cues[ids]).all(-1)
-    )
+      out = self.predictor(history, cues)
+    # x * 0 is 0 exactly where x is finite: one product and one sum check all.
+    both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
+    finite = (both * 0).sum(-1) == 0
     self.nonfinite_count += (~finite).sum()
     self.forecast[ids] = torch.where(finite[:, None, None], out, 0.0)
     self.forecast_valid[ids] = finite & (self.steps[ids] >= HISTORY_LEN)
@@ -211,3 +251,10 @@ class StyleState(CommandTerm):
     self.steps[env_ids] = 0
     self.forecast[env_ids] = 0.0
     self.forecast_valid[env_ids] = False
+
+
+def index_or_slice(ids: list[int], device: str) -> slice | torch.Tensor:
+  """A slice (views, no gather) where `ids` is a contiguous run, else a tensor."""
+  if ids == list(range(ids[0], ids[0] + len(ids))):
+    return slice(ids[0], ids[0] + len(ids))
+  return torch.tensor(ids, device=device)

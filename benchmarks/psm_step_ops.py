@@ -1,0 +1,214 @@
+"""PSM vs Vanilla: torch ops per env step, split by where they are issued.
+
+At GPU sizes the env step is kernel-launch bound, so the op count (not FLOPs)
+is what PSM's iteration-time overhead follows. Both tasks are built on the CPU
+with a few envs and stepped with zero actions under torch.profiler; the style
+curriculum is dropped so every style reward runs (late-training cost).
+
+Per env step it prints two counts per part: every aten op, nested ones
+included (an op called inside another counts too), and the innermost compute
+ops (non-view, non-allocation aten ops with no such op inside them): about one
+kernel launch each on a GPU. Parts: the whole env step, the StyleState update,
+its predictor call, one descriptor measurement (`StyleState.measure`, the
+present's target vector from simulator state, as the gait rewards take it once
+per step) and the reward manager (all terms). Figures only.
+
+    CUDA_VISIBLE_DEVICES= python benchmarks/psm_step_ops.py --num-envs 16
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections import Counter
+from collections.abc import Callable
+
+TASKS = {"vanilla": "G1-Velocity-Vanilla", "psm": "G1-Velocity-PSM"}
+PARTS = {
+  "env step": "ops/env_step",
+  "StyleState update": "ops/style_update",
+  "  predictor call": "ops/predictor",
+  "  non-predictor": None,
+  "descriptor measurement": "ops/measure",
+  "reward terms": "ops/rewards",
+}
+NO_KERNEL = {
+  "aten::_reshape_alias",
+  "aten::alias",
+  "aten::as_strided_",
+  "aten::chunk",
+  "aten::cudnn_is_acceptable",
+  "aten::detach_",
+  "aten::resolve_conj",
+  "aten::resolve_neg",
+  "aten::result_type",
+  "aten::scalar_tensor",
+  "aten::to",
+  "aten::unsafe_split",
+  "aten::as_strided",
+  "aten::detach",
+  "aten::empty",
+  "aten::empty_like",
+  "aten::empty_strided",
+  "aten::expand",
+  "aten::flatten",
+  "aten::lift_fresh",
+  "aten::narrow",
+  "aten::permute",
+  "aten::reshape",
+  "aten::resize_",
+  "aten::select",
+  "aten::slice",
+  "aten::split",
+  "aten::squeeze",
+  "aten::t",
+  "aten::transpose",
+  "aten::unbind",
+  "aten::unflatten",
+  "aten::unsqueeze",
+  "aten::view",
+  "aten::_unsafe_view",
+}
+
+
+def _scalar_conversion(ev) -> bool:
+  """A Python number wrapped for a CPU op: on a GPU it is an argument, no kernel."""
+  shapes = ev.input_shapes
+  return ev.name in ("aten::to", "aten::_to_copy") and bool(shapes) and shapes[0] == []
+
+
+def _labelled(fn: Callable, label: str) -> Callable:
+  import torch
+
+  def wrapped(*args, **kwargs):
+    with torch.profiler.record_function(label):
+      return fn(*args, **kwargs)
+
+  return wrapped
+
+
+def build(task: str, num_envs: int):
+  from mjlab.envs import ManagerBasedRlEnv
+  from mjlab.tasks.registry import load_env_cfg
+
+  cfg = load_env_cfg(task)
+  cfg.scene.num_envs = num_envs
+  cfg.curriculum.pop("style", None)
+  env = ManagerBasedRlEnv(cfg, device="cpu")
+  env.reward_manager.compute = _labelled(
+    env.reward_manager.compute, PARTS["reward terms"]
+  )
+  if "psm" in env.command_manager.active_terms:
+    state = env.command_manager.get_term("psm")
+    state._update_command = _labelled(state._update_command, PARTS["StyleState update"])
+    state.measure = _labelled(state.measure, PARTS["descriptor measurement"])
+    state.predictor = _labelled(state.predictor, PARTS["  predictor call"])
+  return env
+
+
+def count_ops(env, steps: int, warmup: int) -> tuple[dict[str, Counter], Counter]:
+  """Per label: aten ops (all, compute) over `steps` steps; and label call counts."""
+  import torch
+  from torch.profiler import ProfilerActivity, profile, record_function
+
+  action = torch.zeros(env.num_envs, env.action_manager.total_action_dim)
+  env.reset()
+  for _ in range(warmup):
+    env.step(action)
+  with profile(activities=[ProfilerActivity.CPU], record_shapes=True) as prof:
+    for _ in range(steps):
+      with record_function(PARTS["env step"]):
+        env.step(action)
+  ops: dict[str, Counter] = {}
+  calls: Counter = Counter()
+  labels = {v for v in PARTS.values() if v}
+  kernel: dict[int, bool] = {}
+  holds: dict[int, bool] = {}
+
+  def holds_kernel(ev) -> bool:
+    """Whether `ev` or an op inside it launches; marks innermost compute ops."""
+    if ev.id not in holds:
+      if _scalar_conversion(ev):
+        stack = [ev]
+        while stack:
+          e = stack.pop()
+          kernel[e.id] = holds[e.id] = False
+          stack += e.cpu_children
+        return False
+      inner = any([holds_kernel(c) for c in ev.cpu_children])
+      own = ev.name.startswith("aten::") and ev.name not in NO_KERNEL and not inner
+      kernel[ev.id], holds[ev.id] = own, own or inner
+    return holds[ev.id]
+
+  events = prof.events()
+  for ev in events:
+    if ev.cpu_parent is None:
+      holds_kernel(ev)  # top-down, so whole scalar conversions drop out
+  for ev in events:
+    if not ev.name.startswith("aten::"):
+      if ev.name in labels:
+        calls[ev.name] += 1
+      continue
+    compute = kernel[ev.id]
+    seen = set()
+    parent = ev.cpu_parent
+    while parent is not None:
+      if parent.name in labels and parent.name not in seen:
+        seen.add(parent.name)
+        c = ops.setdefault(parent.name, Counter())
+        c["all"] += 1
+        c["compute"] += compute
+      parent = parent.cpu_parent
+  return ops, calls
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("--num-envs", type=int, default=16)
+  ap.add_argument("--steps", type=int, default=20, help="profiled env steps per task")
+  ap.add_argument("--warmup", type=int, default=30, help="env steps before profiling")
+  args = ap.parse_args()
+  os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  import torch
+
+  torch.set_num_threads(1)
+  per_step: dict[str, dict[str, tuple[float, float]]] = {}
+  calls: dict[str, Counter] = {}
+  for key, task in TASKS.items():
+    env = build(task, args.num_envs)
+    ops, calls[key] = count_ops(env, args.steps, args.warmup)
+    env.close()
+    per_step[key] = {
+      label: (ops.get(label, Counter())["all"], ops.get(label, Counter())["compute"])
+      for label in filter(None, PARTS.values())
+    }
+    upd, pred = (
+      per_step[key][PARTS["StyleState update"]],
+      per_step[key][PARTS["  predictor call"]],
+    )
+    per_step[key]["non-predictor"] = (upd[0] - pred[0], upd[1] - pred[1])
+  n = args.steps
+  print(
+    f"aten ops per env step (cpu, {args.num_envs} envs, {n} steps); "
+    "all = nested ops counted, compute = innermost non-view ops"
+  )
+  head = f"{'part':<25}{'vanilla':>16}{'psm':>16}{'psm/vanilla':>16}"
+  print(head)
+  print(f"{'':<25}" + f"{'all':>8}{'compute':>8}" * 2 + f"{'all':>8}{'compute':>8}")
+  for name, label in PARTS.items():
+    key = label or "non-predictor"
+    div = {k: n for k in TASKS}
+    if label == PARTS["descriptor measurement"]:
+      div = {k: max(calls[k][label], 1) for k in TASKS}
+    v = [x / div["vanilla"] for x in per_step["vanilla"][key]]
+    p = [x / div["psm"] for x in per_step["psm"][key]]
+    ratio = "".join(
+      f"{a / b:>8.3f}" if b else f"{'-':>8}" for a, b in zip(p, v, strict=True)
+    )
+    print(f"{name:<25}{v[0]:>8.0f}{v[1]:>8.0f}{p[0]:>8.0f}{p[1]:>8.0f}{ratio}")
+  m = calls["psm"][PARTS["descriptor measurement"]] / n
+  print(f"descriptor measurement row: per call, {m:g} call(s) per PSM env step")
+
+
+if __name__ == "__main__":
+  main()
