@@ -177,9 +177,10 @@ class PredictorTrain:
   center_history: bool = False
   """Feed the GRU each window's joints minus their window mean (a new model;
   ignored with --resume, which keeps the checkpoint's model config)."""
-  no_calibration: bool = False
-  """Export the network's raw forecast, without the shrinkage toward the
-  training mean fitted on the validation clips."""
+  calibrate: bool = False
+  """Shrink the exported forecast toward the training mean, per channel, by
+  factors fitted on the validation clips: lower RMSE on unseen subjects,
+  damped arm swing (`TrainConfig.calibrate`)."""
   resume: Path | None = None
   """Checkpoint to continue from (same data and split)."""
 
@@ -194,7 +195,7 @@ def predictor_train(args: PredictorTrain) -> None:
     seed=args.seed,
     val_clips=args.val_clips or None,
     lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
-    calibrate=not args.no_calibration,
+    calibrate=args.calibrate,
   )
   result = train_predictor(
     _dataset(args.data, exclude=args.exclude),

@@ -66,12 +66,12 @@ def npz_path(arrays, tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def runs(dataset, tmp_path_factory) -> dict[str, TrainResult]:
-  """The same short schedule with and without the symmetry loss."""
+  """The same short schedule with and without the symmetry loss, calibrated."""
   return {
     name: train(
       dataset,
       tmp_path_factory.mktemp(name),
-      dataclasses.replace(FAST, lambda_sym_max=lam),
+      dataclasses.replace(FAST, lambda_sym_max=lam, calibrate=True),
       progress=False,
     )
     for name, lam in (("plain", 0.0), ("sym", 0.1))

@@ -58,10 +58,12 @@ class TrainConfig:
   device: str = "cpu"
   val_clips: tuple[str, ...] | None = None
   """Held-out clip names; None holds out the last clip in sorted order."""
-  calibrate: bool = True
+  calibrate: bool = False
   """After training, fit per-channel shrinkage toward the training mean on the
   held-out clips (`calibration.fit_calibration`); the exported file applies
-  it. Without held-out clips there is nothing to fit it on, and it is skipped."""
+  it. Opt-in: on a subject it never saw it buys a little RMSE by damping the
+  forecast (LAFAN1, subject 2: 0.257 vs 0.325 rad, arm amplitude x 0.3), a
+  weaker target for the style reward. Without held-out clips it is skipped."""
   eval_every: int = 1000
   checkpoint_every: int = 5000
   log_every: int = 50
