@@ -3,8 +3,9 @@
 The PSM reward queries the frozen predictor once per control step for all envs,
 so its latency at batch 4096 is paid 24 times per PPO iteration. This prints
 the median latency of the exported TorchScript file as loaded, of the same
-weights in an eager `nn.GRU` (cuDNN's packed weights), and of each of those
-replayed from a CUDA graph, with their ratio to the exported file.
+weights in an eager `nn.GRU` (cuDNN's packed weights), of the file in float16
+(StyleState's `predictor_dtype`), and of each of those replayed from a CUDA
+graph, with their ratio to the exported file.
 
     PYTHONPATH=src python benchmarks/predictor_inference.py --device cuda
 """
@@ -12,6 +13,7 @@ replayed from a CUDA graph, with their ratio to the exported file.
 from __future__ import annotations
 
 import argparse
+import copy
 import statistics
 import time
 import warnings
@@ -25,11 +27,18 @@ def eager_copy(
   scripted: torch.nn.Module, cfg: PredictorConfig, device: str
 ) -> MotionPredictor:
   model = MotionPredictor(cfg)
-  model.load_state_dict(scripted.state_dict())
+  # Files exported before calibration existed have no output_scale: ones.
+  model.load_state_dict({"output_scale": model.output_scale, **scripted.state_dict()})
   model = model.to(device).eval()
   for layer in model.gru:
     layer.flatten_parameters()
   return model
+
+
+def half_precision(scripted: torch.nn.Module):
+  """The exported file in float16 as StyleState runs it (`predictor_dtype`)."""
+  model = copy.deepcopy(scripted).half()
+  return lambda h, c: model(h.half(), c.half()).float()
 
 
 def graphed(fn, history: torch.Tensor, command: torch.Tensor):
@@ -84,6 +93,7 @@ def main() -> None:
   variants = {
     "exported (TorchScript)": loaded.module,
     "eager nn.GRU": eager_copy(loaded.module, cfg, args.device),
+    "exported, float16": half_precision(loaded.module),
   }
   with torch.no_grad():
     if args.device != "cpu":

@@ -4,6 +4,7 @@ import pytest
 import torch
 
 from mjlab_psm.features.layout import HISTORY_LEN
+from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import WalkingFilterCfg, load_lafan1_csv, walking_segments
 from mjlab_psm.robots import G1
@@ -144,3 +145,19 @@ def test_curriculum_locomotion_first_then_upper_then_gait(make_env):
   assert w_mid["style_step_length"] == 0 < w_late["style_step_length"]
   assert w_end["pose_upper"] < w0["pose_upper"]
   assert abs(w_end["foot_clearance"]) < abs(w0["foot_clearance"])
+
+
+def test_half_precision_predictor_stays_close_to_float32(make_env):
+  def half(cfg):
+    cfg.commands["psm"].predictor_dtype = "float16"
+
+  env = make_env("G1-Velocity-PSM", num_envs=2, edit=half)
+  for _ in range(HISTORY_LEN + 2):
+    _zero_step(env)
+  state = env.command_manager.get_term("psm")
+  assert state.forecast.dtype == torch.float32 and state.forecast_valid.all()
+  exact = load_style_predictor("", state.layout, "cpu")
+  with torch.no_grad():
+    reference = exact(state.history, state.cues)
+  diff = (state.forecast - reference).abs().max().item()
+  assert 0 < diff < 0.02, f"float16 forecast differs by {diff}"

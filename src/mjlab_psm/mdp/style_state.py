@@ -15,7 +15,7 @@ the same feature code used on clips, integrates the velocity command into the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import torch
 from mjlab.entity import Entity
@@ -48,6 +48,10 @@ class StyleStateCfg(CommandTermCfg):
   """Key of the robot spec in `mjlab_psm.robots.ROBOTS`."""
   forecast_step: int = 0
   """Which forecast step (0 = the next control step) is the style target."""
+  predictor_dtype: Literal["float32", "float16"] = "float32"
+  """Precision of the predictor query. float16 runs cuDNN's GRU ~5x faster
+  (H100, 4096 envs: 0.31 vs 1.59 ms per call) at ~1e-3 rad forecast error;
+  state, rewards and the finiteness checks stay float32."""
   contact: ContactRule = field(default_factory=ContactRule)
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
@@ -83,7 +87,10 @@ class StyleState(CommandTerm):
     )
     """Sole sites unrotated on their bodies (G1): the body quaternion is the foot's."""
     self._foot_bodies = index_or_slice(model.site_bodyid[sites].tolist(), self.device)
-    self.predictor = load_style_predictor(cfg.predictor_path, self.layout, self.device)
+    self._predictor_dtype = getattr(torch, cfg.predictor_dtype)
+    self.predictor = load_style_predictor(
+      cfg.predictor_path, self.layout, self.device
+    ).to(self._predictor_dtype)
     n, dev = self.num_envs, self.device
     n_hist, n_tgt = len(self.layout.history_names), len(self.layout.target_names)
     self.history = torch.zeros(n, HISTORY_LEN, n_hist, device=dev)
@@ -233,7 +240,8 @@ class StyleState(CommandTerm):
     """One batched predictor query; non-finite inputs or outputs are masked."""
     history, cues = self.history[ids], self.cues[ids]
     with torch.no_grad():
-      out = self.predictor(history, cues)
+      dt = self._predictor_dtype
+      out = self.predictor(history.to(dt), cues.to(dt)).float()
     # x * 0 is 0 exactly where x is finite: one product and one sum check all.
     both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
     finite = (both * 0).sum(-1) == 0
