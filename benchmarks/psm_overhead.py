@@ -3,7 +3,10 @@
 Both tasks are built in one process on the same device; iterations alternate
 between them (V, P, V, P, ...) after a warm-up, so drift affects both alike.
 Prints per-iteration medians and the PSM/Vanilla ratio (paper: ~1.10;
-target here: <= 1.03 at 4096 envs on one GPU).
+target here: <= 1.03 at 4096 envs on one GPU). PSM's style curriculum is
+dropped, so every style term runs at full weight as in most of training (a
+zero-weight term is skipped: with the curriculum, the first iterations would
+time PSM without its rewards); `--style-curriculum` keeps it.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
@@ -19,13 +22,15 @@ import time
 from dataclasses import asdict
 
 
-def build(task: str, num_envs: int, device: str, log_dir: str):
+def build(task: str, num_envs: int, device: str, log_dir: str, curriculum: bool):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
 
   env_cfg = load_env_cfg(task)
   env_cfg.scene.num_envs = num_envs
+  if not curriculum:
+    env_cfg.curriculum.pop("style", None)  # every style term at full weight
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
   runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)
@@ -37,6 +42,12 @@ def main() -> None:
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--device", default="cuda")
   ap.add_argument("--rounds", type=int, default=5, help="timed iterations per task")
+  ap.add_argument(
+    "--style-curriculum",
+    action="store_true",
+    help="keep PSM's style curriculum: its first iterations run the style "
+    "terms at weight 0 (skipped), so this times the start of training only",
+  )
   args = ap.parse_args()
   if args.device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
@@ -46,7 +57,8 @@ def main() -> None:
   times: dict[str, list[float]] = {k: [] for k in tasks}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
-      k: build(t, args.num_envs, args.device, f"{tmp}/{k}") for k, t in tasks.items()
+      k: build(t, args.num_envs, args.device, f"{tmp}/{k}", args.style_curriculum)
+      for k, t in tasks.items()
     }
     for r in runners.values():
       r.learn(1)  # warm-up: kernel compilation, CUDA graphs, allocator
@@ -62,8 +74,10 @@ def main() -> None:
   med = {k: statistics.median(v) for k, v in times.items()}
   name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
   steps = args.num_envs * 24
+  style = "curriculum (weights 0 at first)" if args.style_curriculum else "full weights"
   print(
-    f"device: {name}, envs: {args.num_envs}, timed iterations per task: {args.rounds}"
+    f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
+    f"{args.rounds}, style terms: {style}"
   )
   for k, v in med.items():
     print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
