@@ -1,0 +1,102 @@
+"""What upper-body DTW PSM could reach with its predictor, on the evaluation clips.
+
+PSM rewards the policy for matching the forecast, not the clip, so its
+upper-body DTW to the clip cannot beat the forecast's own. This scores, on the
+harness's clip windows (`eval.schedules.clip_schedules`, same DTW and sigmas),
+upper bodies that need no simulation:
+- `default pose`: the arms held at the robot's default (a policy ignoring style),
+- `training mean`: the predictor's training-set mean pose (its constant part),
+- `forecast`: the predictor's step-0 forecast driven by the clip's own lower
+  body and twist (a PSM policy that matched its target exactly), the training
+  mean where fewer than 25 frames of history exist in the walking segment.
+
+  python results/style_ceiling.py ../shared/data/lafan1_g1_walk [--predictor FILE]
+    [--clip-names walk1_subject2 walk3_subject2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from importlib import import_module
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mjlab_psm.eval.dtw import dtw
+from mjlab_psm.eval.metrics import StyleSigmas
+from mjlab_psm.eval.schedules import clip_schedules
+from mjlab_psm.features.gait import ContactRule
+from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
+from mjlab_psm.features.offline import clip_features, windows
+from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.motion import WalkingFilterCfg, load_clip
+from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.resample import resample
+from mjlab_psm.motion.walking import located_walking_segments
+from mjlab_psm.robots import G1
+
+HELD_OUT = ("walk1_subject2", "walk3_subject2")
+
+
+def forecast_track(clip, predictor, layout, kin) -> np.ndarray:
+  """(T, 17) step-0 forecast of the upper body at every frame of `clip`, NaN
+  outside walking segments and where the segment has < 25 frames of history."""
+  n_up = len(G1.upper_body_joints)
+  out = np.full((clip.num_frames, n_up), np.nan)
+  for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
+    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
+    history, command, _ = windows(feats, horizon=1)
+    with torch.no_grad():
+      forecast = predictor(history, command)[:, 0, :n_up].numpy()
+    # History ending at frame t forecasts frame t + 1.
+    first = start + HISTORY_LEN
+    out[first : first + len(forecast)] = forecast
+  return out
+
+
+def default_pose(joints: tuple[str, ...]) -> np.ndarray:
+  """The joints' angles in the robot's initial state (mjlab's entity config)."""
+  module, fn = G1.entity_cfg_factory.split(":")
+  patterns = getattr(import_module(module), fn)().init_state.joint_pos
+  return np.array(
+    [next((v for p, v in patterns.items() if re.fullmatch(p, j)), 0.0) for j in joints]
+  )
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("clips", type=Path)
+  ap.add_argument("--predictor", default="")
+  ap.add_argument("--clip-names", nargs="+", default=list(HELD_OUT))
+  args = ap.parse_args()
+  layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
+  predictor = load_style_predictor(args.predictor, layout, "cpu")
+  n_up = len(G1.upper_body_joints)
+  mean = predictor.target_mean[:n_up].numpy().astype(np.float64)
+  default = default_pose(G1.upper_body_joints)
+  sigma = StyleSigmas.from_style().upper
+  clips = [resample(load_clip(args.clips / f"{c}.csv"), FPS) for c in args.clip_names]
+  tracks = {c.name: forecast_track(c, predictor, layout, kin) for c in clips}
+  scores: dict[str, list[float]] = {
+    "default pose": [],
+    "training mean": [],
+    "forecast": [],
+  }
+  for s in clip_schedules(clips):
+    ref = s.reference[:, :n_up]
+    fc = tracks[s.clip][s.start_frame : s.start_frame + len(ref)]
+    fc = np.where(np.isnan(fc), mean, fc)
+    scores["default pose"].append(dtw(np.broadcast_to(default, ref.shape), ref, sigma))
+    scores["training mean"].append(dtw(np.broadcast_to(mean, ref.shape), ref, sigma))
+    scores["forecast"].append(dtw(fc, ref, sigma))
+  print(
+    f"upper-body DTW to the clip, {len(scores['forecast'])} windows of {args.clip_names}"
+  )
+  for name, v in scores.items():
+    print(f"  {name:<14} {np.mean(v):.3f} +- {np.std(v):.3f}")
+
+
+if __name__ == "__main__":
+  main()
