@@ -24,10 +24,16 @@ class DataBuild:
   """Output .npz (windows, channel names, mirror tables, statistics)."""
   exclude: tuple[str, ...] = ()
   """Clip names (file stems) to leave out, e.g. held-out evaluation clips."""
+  upper_highpass_s: float | None = None
+  """Swing-only upper-body targets: mean pose + (angle - its centred moving
+  average over this many seconds). Score such a model against raw targets."""
 
 
 def _windows_from_clips(
-  directory: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()
+  directory: Path,
+  names: tuple[str, ...] = (),
+  exclude: tuple[str, ...] = (),
+  upper_highpass_s: float | None = None,
 ) -> dict:
   """Training windows of the clips in `directory` (only `names`, if given),
   printing what the walking filter kept."""
@@ -42,7 +48,7 @@ def _windows_from_clips(
   if names and len(clips) != len(set(names)):
     found = {c.name for c in clips}
     raise ValueError(f"{directory}: no clip named {sorted(set(names) - found)}")
-  data, summary = build_dataset(clips)
+  data, summary = build_dataset(clips, upper_highpass_s=upper_highpass_s)
   print(summary.table())
   return data
 
@@ -50,7 +56,10 @@ def _windows_from_clips(
 def data_build(args: DataBuild) -> None:
   from mjlab_psm.features.dataset import save_dataset
 
-  save_dataset(_windows_from_clips(args.clips, exclude=args.exclude), args.out)
+  data = _windows_from_clips(
+    args.clips, exclude=args.exclude, upper_highpass_s=args.upper_highpass_s
+  )
+  save_dataset(data, args.out)
   print(f"wrote {args.out}")
 
 

@@ -1,9 +1,17 @@
-"""`mjlab-psm data build`: windows and statistics from clips, clear errors on bad input."""
+"""`mjlab-psm data build`: windows and statistics from clips, clear errors on bad
+input, and the swing-only upper-body targets (`--upper-highpass-s`)."""
 
 import numpy as np
 import pytest
 
 from mjlab_psm.cli import main
+from mjlab_psm.features.dataset import DatasetSummary, build_dataset
+from mjlab_psm.features.layout import HISTORY_LEN
+from mjlab_psm.motion import Clip, kinematics_for
+from mjlab_psm.predictor import PredictorConfig, load_dataset
+from mjlab_psm.predictor.card import model_card
+from mjlab_psm.predictor.export import predictor_metadata
+from mjlab_psm.robots import G1
 
 
 def test_builds_windows_from_a_clip_directory(shared_clips_dir, tmp_path, capsys):
@@ -33,3 +41,89 @@ def test_bad_clip_exits_non_zero_and_writes_nothing(tmp_path, capsys):
   err = capsys.readouterr().err
   assert "broken.csv" in err
   assert not out.exists()
+
+
+FPS = 50.0
+OFFSETS = (0.1, -0.2)
+"""Static upper-body posture (rad) of the two synthetic walkers: differs by clip."""
+SWING = 0.2
+"""Arm swing amplitude (rad), at one stride per second."""
+
+
+def _walker(name: str, offset: float, seconds: float = 8.0) -> Clip:
+  """Walks along x at 1 m/s; upper body = mid-range + offset + a 1 Hz sine."""
+  limits = kinematics_for(G1).joint_limits
+  t = np.arange(round(seconds * FPS)) / FPS
+  root_pos = np.column_stack([t, np.zeros_like(t), np.full_like(t, 0.76)])
+  root_quat = np.tile([1.0, 0.0, 0.0, 0.0], (len(t), 1))
+  joints = np.tile(limits.mean(axis=1), (len(t), 1))
+  upper = list(G1.index(G1.upper_body_joints))
+  joints[:, upper] += offset + SWING * np.sin(2 * np.pi * t)[:, None]
+  return Clip(name, FPS, root_pos, root_quat, joints)
+
+
+@pytest.fixture(scope="module")
+def builds() -> dict[str, tuple[dict, DatasetSummary]]:
+  clips = [_walker(f"w{i}", o) for i, o in enumerate(OFFSETS)]
+  return {
+    "raw": build_dataset(clips, progress=False),
+    "swing": build_dataset(clips, progress=False, upper_highpass_s=1.0),
+  }
+
+
+def test_option_off_keeps_the_joint_angles(builds):
+  data, summary = builds["raw"]
+  nu = len(G1.upper_body_joints)
+  assert summary.minutes_kept == summary.minutes_total  # every frame walks
+  mid = kinematics_for(G1).joint_limits.mean(axis=1)[G1.index(G1.upper_body_joints)]
+  for ci, offset in enumerate(OFFSETS):
+    first = data["target"][data["clip_index"] == ci][0, 0, :nu]
+    frame = HISTORY_LEN / FPS  # the first target follows the first history
+    np.testing.assert_allclose(
+      first, mid + offset + SWING * np.sin(2 * np.pi * frame), atol=1e-5
+    )
+  assert "upper_highpass_s" not in data
+  assert "moving average" not in summary.table()
+
+
+def test_highpass_leaves_mean_pose_plus_swing(builds):
+  raw, _ = builds["raw"]
+  data, summary = builds["swing"]
+  nu = len(G1.upper_body_joints)
+  mean = raw["target"][..., :nu].reshape(-1, nu).mean(0)
+  np.testing.assert_allclose(data["target_mean"][:nu], mean, atol=5e-3)
+  # Sine of target step k of window i: frame i + HISTORY_LEN + k of its clip.
+  for ci in range(len(OFFSETS)):
+    tgt = data["target"][data["clip_index"] == ci][..., :nu]
+    frames = np.arange(len(tgt))[:, None] + HISTORY_LEN + np.arange(tgt.shape[1])
+    want = mean + SWING * np.sin(2 * np.pi * frames / FPS)[..., None]
+    # Half a window from the ends, only the 51-frame window vs 50-frame period
+    # mismatch remains (~SWING / 51).
+    inner = (frames[:, 0] >= 25) & (frames[:, -1] < 8 * FPS - 25)
+    np.testing.assert_allclose(tgt[inner], want[inner], atol=0.01)
+    assert np.abs(tgt - want).max() < SWING  # edges: off, but bounded
+  for key in ("history", "command"):
+    np.testing.assert_array_equal(data[key], raw[key])
+  np.testing.assert_array_equal(data["target"][..., nu:], raw["target"][..., nu:])
+  assert float(data["upper_highpass_s"]) == 1.0
+  assert "1 s moving average removed" in summary.table()
+  card = model_card(predictor_metadata(load_dataset(data), PredictorConfig()))
+  assert "swing only" in card and "centred 1 s moving average" in card
+
+
+def test_cli_option_and_bad_window(tmp_path, capsys):
+  clips = tmp_path / "clips"
+  clips.mkdir()
+  for i, offset in enumerate(OFFSETS):
+    c = _walker(f"w{i}", offset)
+    table = np.column_stack([c.root_pos, c.root_quat[:, [1, 2, 3, 0]], c.joint_pos])
+    np.savetxt(clips / f"{c.name}.csv", table, fmt="%.6f", delimiter=",")
+  out = tmp_path / "swing.npz"
+  main(
+    ["data", "build", "--clips", str(clips), "--out", str(out)]
+    + ["--upper-highpass-s", "0.5"]
+  )
+  assert float(np.load(out)["upper_highpass_s"]) == 0.5
+  assert "0.5 s moving average removed" in capsys.readouterr().out
+  with pytest.raises(ValueError, match="positive"):
+    build_dataset([_walker("w", 0.0)], progress=False, upper_highpass_s=0.0)

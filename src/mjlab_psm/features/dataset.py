@@ -7,11 +7,12 @@ the simulator side): windows, channel names, mirror tables and statistics.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
+from scipy.ndimage import uniform_filter1d
 from tqdm import tqdm
 
 from mjlab_psm.features.gait import ContactRule
@@ -39,6 +40,8 @@ class DatasetSummary:
   minutes_total: dict[str, float] = field(default_factory=dict)
   minutes_kept: dict[str, float] = field(default_factory=dict)
   windows: dict[str, int] = field(default_factory=dict)
+  upper_highpass_s: float | None = None
+  """Moving-average window (s) removed from the upper-body targets; None: raw."""
 
   def table(self) -> str:
     rows = [f"{'clip':<24}{'minutes':>9}{'kept':>9}{'windows':>10}"]
@@ -51,7 +54,24 @@ class DatasetSummary:
       f"{'total':<24}{sum(self.minutes_total.values()):>9.2f}"
       f"{sum(self.minutes_kept.values()):>9.2f}{sum(self.windows.values()):>10d}"
     )
+    if self.upper_highpass_s is not None:
+      rows.append(
+        f"upper-body targets: mean pose + swing ({self.upper_highpass_s:g} s "
+        "moving average removed)"
+      )
     return "\n".join(rows)
+
+
+def _slow_upper(target: torch.Tensor, num_upper: int, seconds: float) -> torch.Tensor:
+  """(T, num_upper) centred moving average of a segment's upper-body targets.
+
+  The window is an odd number of frames, so it centres on the frame it
+  smooths; reflected at the segment's ends, the average there stays near the
+  local posture.
+  """
+  window = 2 * round(seconds * FPS / 2) + 1
+  upper = target[:, :num_upper].double().numpy()
+  return torch.from_numpy(uniform_filter1d(upper, window, axis=0, mode="reflect"))
 
 
 def build_dataset(
@@ -60,14 +80,25 @@ def build_dataset(
   walking: WalkingFilterCfg | None = None,
   rule: ContactRule | None = None,
   progress: bool = True,
+  upper_highpass_s: float | None = None,
 ) -> tuple[dict[str, np.ndarray], DatasetSummary]:
-  """Arrays in the predictor's dataset format, and what the filter kept."""
+  """Arrays in the predictor's dataset format, and what the filter kept.
+
+  With `upper_highpass_s`, each upper-body target channel of a walking segment
+  becomes mean + (y - its centred `upper_highpass_s` moving average), the mean
+  over all windows built: a swing-only target. A subject's static arm posture
+  does not follow from its legs, the gait-locked swing does, and the model's
+  output stays mean posture + swing. Gait descriptors and inputs are unchanged.
+  """
+  if upper_highpass_s is not None and upper_highpass_s <= 0:
+    raise ValueError(f"upper_highpass_s must be positive, got {upper_highpass_s}")
   walking = walking or WalkingFilterCfg()
   rule = rule or ContactRule()
   layout = FeatureLayout.from_robot(robot)
   kin = RobotKinematics(robot)
-  summary = DatasetSummary()
-  hist, cmd, tgt, idx = [], [], [], []
+  summary = DatasetSummary(upper_highpass_s=upper_highpass_s)
+  nu = layout.num_upper
+  hist, cmd, tgt, slow, idx = [], [], [], [], []
   for ci, clip in enumerate(tqdm(clips, desc="clips", disable=not progress)):
     clip = resample(clip, FPS)
     require_length(clip, HISTORY_LEN + HORIZON)
@@ -77,7 +108,11 @@ def build_dataset(
     for seg in walking_segments(clip, walking):
       if seg.num_frames < HISTORY_LEN + HORIZON:
         continue
-      h, c, t = windows(clip_features(seg, kin.forward(seg), layout, rule))
+      feats = clip_features(seg, kin.forward(seg), layout, rule)
+      h, c, t = windows(feats)
+      if upper_highpass_s is not None:
+        lo = _slow_upper(feats.target, nu, upper_highpass_s)
+        slow.append(windows(replace(feats, target=lo))[2])
       hist.append(h)
       cmd.append(c)
       tgt.append(t)
@@ -89,6 +124,10 @@ def build_dataset(
   if not hist:
     raise ValueError("no training windows: the walking filter kept nothing")
   h, c, t = torch.cat(hist), torch.cat(cmd), torch.cat(tgt)
+  if upper_highpass_s is not None:
+    upper = t[..., :nu].double()
+    mean = upper.reshape(-1, nu).mean(0)
+    t[..., :nu] = (upper - torch.cat(slow) + mean).float()
   data = {
     "history": h.numpy(),
     "command": c.numpy(),
@@ -104,6 +143,8 @@ def build_dataset(
     "feature_version": np.array(FEATURE_VERSION),
     "robot": np.array(robot.name),
   }
+  if upper_highpass_s is not None:
+    data["upper_highpass_s"] = np.array(float(upper_highpass_s))
   for block, arr, mirror in (
     ("history", h, layout.history_mirror),
     ("command", c, layout.command_mirror),

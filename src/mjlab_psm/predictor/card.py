@@ -19,6 +19,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
   cfg = training.get("config", {})
   metrics = training.get("metrics")
   net = metadata.get("model_config", {})
+  highpass = metadata.get("upper_highpass_s")
   lines = [
     f"# PSM motion predictor ({metadata['robot']})",
     "",
@@ -31,6 +32,13 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     "## Data",
     "",
     f"- source: {data.get('source', '?')}",
+    "- upper-body targets: "
+    + (
+      "raw joint angles"
+      if highpass is None
+      else f"swing only, mean pose + (angle - its centred {highpass:g} s moving "
+      "average)"
+    ),
     f"- training clips ({len(data.get('train_clips', []))}): "
     f"{', '.join(data.get('train_clips', [])) or '-'}",
     f"- validation clips (split by clip, never trained on): "

@@ -110,6 +110,9 @@ class PredictorDataset:
   robot: str
   source: str
   """Where the data came from, for error messages and the model card."""
+  upper_highpass_s: float | None = None
+  """Set when the upper-body targets are swing only: mean pose + (angle - its
+  centred moving average over this many seconds); None: raw angles."""
 
   @property
   def num_windows(self) -> int:
@@ -259,6 +262,9 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
     feature_version=str(np.asarray(a["feature_version"])),
     robot=str(np.asarray(a["robot"])),
     source=source,
+    upper_highpass_s=(
+      float(np.asarray(a["upper_highpass_s"])) if "upper_highpass_s" in a else None
+    ),
   )
 
 

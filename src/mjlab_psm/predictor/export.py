@@ -55,6 +55,7 @@ def predictor_metadata(
     "normalization": {k: v.tolist() for k, v in ds.normalization().items()},
     "mirror": {g: t.to_json() for g, t in ds.mirrors.items()},
     "model_config": asdict(model_cfg),
+    "upper_highpass_s": ds.upper_highpass_s,
   }
   if training is not None:
     meta["training"] = dict(training)
