@@ -8,7 +8,10 @@ upper bodies that need no simulation:
 - `training mean`: the predictor's training-set mean pose (its constant part),
 - `forecast`: the predictor's step-0 forecast driven by the clip's own lower
   body and twist (a PSM policy that matched its target exactly), the training
-  mean where fewer than 25 frames of history exist in the walking segment.
+  mean where fewer than 25 frames of history exist in the walking segment;
+- `mean + true swing`: the training mean plus the clip's own upper body minus
+  its centred 1 s moving average (the window's), the best any predictor can do
+  that knows the gait-locked swing but not the subject's posture.
 
   python results/style_ceiling.py ../shared/data/lafan1_g1_walk [--predictor FILE]
     [--clip-names walk1_subject2 walk3_subject2]
@@ -27,6 +30,7 @@ import torch
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.schedules import clip_schedules
+from mjlab_psm.features.dataset import slow_upper_body
 from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
@@ -79,11 +83,8 @@ def main() -> None:
   sigma = StyleSigmas.from_style().upper
   clips = [resample(load_clip(args.clips / f"{c}.csv"), FPS) for c in args.clip_names]
   tracks = {c.name: forecast_track(c, predictor, layout, kin) for c in clips}
-  scores: dict[str, list[float]] = {
-    "default pose": [],
-    "training mean": [],
-    "forecast": [],
-  }
+  names = ("default pose", "training mean", "forecast", "mean + true swing")
+  scores: dict[str, list[float]] = {name: [] for name in names}
   for s in clip_schedules(clips):
     ref = s.reference[:, :n_up]
     fc = tracks[s.clip][s.start_frame : s.start_frame + len(ref)]
@@ -91,11 +92,13 @@ def main() -> None:
     scores["default pose"].append(dtw(np.broadcast_to(default, ref.shape), ref, sigma))
     scores["training mean"].append(dtw(np.broadcast_to(mean, ref.shape), ref, sigma))
     scores["forecast"].append(dtw(fc, ref, sigma))
+    slow = slow_upper_body(torch.from_numpy(ref), n_up, 1.0).numpy()
+    scores["mean + true swing"].append(dtw(mean + ref - slow, ref, sigma))
   print(
     f"upper-body DTW to the clip, {len(scores['forecast'])} windows of {args.clip_names}"
   )
   for name, v in scores.items():
-    print(f"  {name:<14} {np.mean(v):.3f} +- {np.std(v):.3f}")
+    print(f"  {name:<18} {np.mean(v):.3f} +- {np.std(v):.3f}")
 
 
 if __name__ == "__main__":

@@ -62,7 +62,9 @@ class DatasetSummary:
     return "\n".join(rows)
 
 
-def _slow_upper(target: torch.Tensor, num_upper: int, seconds: float) -> torch.Tensor:
+def slow_upper_body(
+  target: torch.Tensor, num_upper: int, seconds: float
+) -> torch.Tensor:
   """(T, num_upper) centred moving average of a segment's upper-body targets.
 
   The window is an odd number of frames, so it centres on the frame it
@@ -111,7 +113,7 @@ def build_dataset(
       feats = clip_features(seg, kin.forward(seg), layout, rule)
       h, c, t = windows(feats)
       if upper_highpass_s is not None:
-        lo = _slow_upper(feats.target, nu, upper_highpass_s)
+        lo = slow_upper_body(feats.target, nu, upper_highpass_s)
         slow.append(windows(replace(feats, target=lo))[2])
       hist.append(h)
       cmd.append(c)
