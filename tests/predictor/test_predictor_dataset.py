@@ -60,6 +60,11 @@ def test_split_is_by_clip(dataset):
   assert set(train.present_clips) == {"clip_00", "clip_01"}
   assert val.present_clips == ("clip_02",)
   assert train.num_windows + val.num_windows == dataset.num_windows
+  # Normalisation comes from the training windows only, on both sides.
+  upper = train.target.reshape(-1, train.target.shape[-1])
+  np.testing.assert_allclose(train.stats["target"].mean, upper.mean(0), atol=1e-5)
+  assert val.stats["target"] is train.stats["target"]
+  assert not np.allclose(train.stats["target"].mean, dataset.stats["target"].mean)
   assert default_val_clips(["only"]) == ()
   with pytest.raises(ValueError, match="unknown clips"):
     dataset.select_clips(["nope"])

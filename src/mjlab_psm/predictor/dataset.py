@@ -167,12 +167,27 @@ def default_val_clips(clip_names: Iterable[str]) -> tuple[str, ...]:
 def split_by_clip(
   ds: PredictorDataset, val_clips: Iterable[str]
 ) -> tuple[PredictorDataset, PredictorDataset | None]:
-  """(train, val) with every clip wholly on one side, so windows never leak."""
+  """(train, val) with every clip wholly on one side, so windows never leak.
+
+  Both sides carry the statistics of the training windows alone: the file's
+  cover every clip in it, and the held-out clips must not reach the model's
+  normalisation (nor the mean pose it is compared with).
+  """
   val = tuple(val_clips)
   train = tuple(n for n in ds.present_clips if n not in val)
   if not train:
     raise ValueError(f"{ds.source}: no training clips left after holding out {val}")
-  return ds.select_clips(train), (ds.select_clips(val) if val else None)
+  train_ds = ds.select_clips(train)
+  stats = {g: _window_stats(getattr(train_ds, g)) for g in _GROUPS}
+  train_ds = replace(train_ds, stats=stats)
+  return train_ds, (replace(ds.select_clips(val), stats=stats) if val else None)
+
+
+def _window_stats(windows: np.ndarray) -> Stats:
+  """Per-channel mean and std over all windows and steps, as `data build` does."""
+  flat = windows.reshape(-1, windows.shape[-1]).astype(np.float64)
+  std = np.maximum(flat.std(0, ddof=1), STD_FLOOR)
+  return Stats(flat.mean(0).astype(np.float32), std.astype(np.float32))
 
 
 def load_dataset(

@@ -230,7 +230,7 @@ def train(
   if state is not None:
     trainer.load_state_dict(state)
   view = LoadedPredictor(
-    trainer.model, predictor_metadata(ds, model_cfg), trainer.device
+    trainer.model, predictor_metadata(train_ds, model_cfg), trainer.device
   )
 
   # Imported here: tensorboard is slow to import and only training needs it.
@@ -266,7 +266,7 @@ def train(
     "data": _data_summary(ds, train_ds, val_ds),
   }
   metadata = predictor_metadata(
-    ds, model_cfg, training=training, calibration=calibration
+    train_ds, model_cfg, training=training, calibration=calibration
   )
   predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
   card = write_model_card(out / "predictor.md", metadata)
