@@ -248,6 +248,12 @@ def predictor_eval(args: PredictorEval) -> None:
   if train_source is None and args.clips.is_dir():
     train_source = args.clips
     train_names = tuple(loaded.metadata["training"]["data"]["train_clips"])
+    missing = [n for n in train_names if not any(args.clips.glob(f"{n}.*"))]
+    if missing:
+      raise FileNotFoundError(
+        f"{args.clips} lacks the predictor's training clips {missing}, which the "
+        "linear baseline is fitted on: pass --train-data (clips directory or .npz)"
+      )
   train_data = _dataset(train_source, names=train_names) if train_source else None
   results = evaluate_predictor(
     loaded, _dataset(args.clips, names=args.names), train_data=train_data

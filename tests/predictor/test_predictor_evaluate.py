@@ -90,3 +90,16 @@ def test_format_table(results):
   assert "upper-body RMSE (rad)" in table and "left_elbow_joint" in table
   assert "duty_cycle (fraction)" in table and "step_length (m)" in table
   assert f"{results['symmetry_error']:.4f}" in table
+
+
+def test_eval_cli_asks_for_training_data_it_cannot_find(
+  shared_clips_dir, tmp_path, capsys
+):
+  from mjlab_psm.cli import main
+
+  (tmp_path / "walk1_subject2.csv").symlink_to(shared_clips_dir / "walk1_subject2.csv")
+  with pytest.raises(SystemExit) as ex:
+    main(["predictor", "eval", "--clips", str(tmp_path)])
+  assert ex.value.code == 1
+  err = capsys.readouterr().err
+  assert "lacks the predictor's training clips" in err and "--train-data" in err
