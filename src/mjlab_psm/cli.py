@@ -228,8 +228,8 @@ class PredictorEval:
   predictor: Path | None = None
   """TorchScript predictor; default: the bundled one."""
   train_data: Path | None = None
-  """Where the linear baseline is fitted: windows .npz or clips directory;
-  default: the predictor's training clips, looked up beside --clips."""
+  """Where the linear baseline is fitted: windows .npz, or a clips directory
+  (only the predictor's training clips in it are used); default: --clips."""
   json: Path | None = None
   """Write the results here as JSON."""
   card: Path | None = None
@@ -244,15 +244,19 @@ def predictor_eval(args: PredictorEval) -> None:
 
   loaded = load_predictor(args.predictor or bundled_predictor_path())
   train_source = args.train_data
-  train_names: tuple[str, ...] = ()
   if train_source is None and args.clips.is_dir():
     train_source = args.clips
+  train_names: tuple[str, ...] = ()
+  if train_source is not None and train_source.is_dir():
+    # Only the clips the predictor trained on: a directory may hold the
+    # evaluated ones too, which must not reach the baseline.
     train_names = tuple(loaded.metadata["training"]["data"]["train_clips"])
-    missing = [n for n in train_names if not any(args.clips.glob(f"{n}.*"))]
+    missing = [n for n in train_names if not any(train_source.glob(f"{n}.*"))]
     if missing:
       raise FileNotFoundError(
-        f"{args.clips} lacks the predictor's training clips {missing}, which the "
-        "linear baseline is fitted on: pass --train-data (clips directory or .npz)"
+        f"{train_source} lacks the predictor's training clips {missing}, which "
+        "the linear baseline is fitted on: pass --train-data (clips directory "
+        "or .npz)"
       )
   train_data = _dataset(train_source, names=train_names) if train_source else None
   results = evaluate_predictor(
