@@ -20,12 +20,12 @@ upper bodies that need no simulation:
 from __future__ import annotations
 
 import argparse
-import re
 from importlib import import_module
 from pathlib import Path
 
 import numpy as np
 import torch
+from mjlab.utils.string import resolve_expr
 
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.metrics import StyleSigmas
@@ -61,12 +61,10 @@ def forecast_track(clip, predictor, layout, kin) -> np.ndarray:
 
 
 def default_pose(joints: tuple[str, ...]) -> np.ndarray:
-  """The joints' angles in the robot's initial state (mjlab's entity config)."""
+  """The joints' angles in the robot's initial state, resolved as mjlab does."""
   module, fn = G1.entity_cfg_factory.split(":")
   patterns = getattr(import_module(module), fn)().init_state.joint_pos
-  return np.array(
-    [next((v for p, v in patterns.items() if re.fullmatch(p, j)), 0.0) for j in joints]
-  )
+  return np.array(resolve_expr(patterns, joints, 0.0))
 
 
 def main() -> None:
