@@ -7,8 +7,11 @@ target here: <= 1.03 at 4096 envs on one GPU). PSM's style curriculum is
 dropped, so every style term runs at full weight as in most of training (a
 zero-weight term is skipped: with the curriculum, the first iterations would
 time PSM without its rewards); `--style-curriculum` keeps it.
+`--predictor-dtype float16` runs PSM's predictor in half precision
+(`StyleStateCfg.predictor_dtype`).
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
+    python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
 
@@ -22,7 +25,9 @@ import time
 from dataclasses import asdict
 
 
-def build(task: str, num_envs: int, device: str, log_dir: str, curriculum: bool):
+def build(
+  task: str, num_envs: int, device: str, log_dir: str, curriculum: bool, dtype: str
+):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
@@ -31,6 +36,8 @@ def build(task: str, num_envs: int, device: str, log_dir: str, curriculum: bool)
   env_cfg.scene.num_envs = num_envs
   if not curriculum:
     env_cfg.curriculum.pop("style", None)  # every style term at full weight
+  if "psm" in env_cfg.commands:
+    env_cfg.commands["psm"].predictor_dtype = dtype
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
   runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)
@@ -48,6 +55,9 @@ def main() -> None:
     help="keep PSM's style curriculum: its first iterations run the style "
     "terms at weight 0 (skipped), so this times the start of training only",
   )
+  ap.add_argument(
+    "--predictor-dtype", choices=("float32", "float16"), default="float32"
+  )
   args = ap.parse_args()
   if args.device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
@@ -57,7 +67,14 @@ def main() -> None:
   times: dict[str, list[float]] = {k: [] for k in tasks}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
-      k: build(t, args.num_envs, args.device, f"{tmp}/{k}", args.style_curriculum)
+      k: build(
+        t,
+        args.num_envs,
+        args.device,
+        f"{tmp}/{k}",
+        args.style_curriculum,
+        args.predictor_dtype,
+      )
       for k, t in tasks.items()
     }
     for r in runners.values():
@@ -77,7 +94,7 @@ def main() -> None:
   style = "curriculum (weights 0 at first)" if args.style_curriculum else "full weights"
   print(
     f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
-    f"{args.rounds}, style terms: {style}"
+    f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}"
   )
   for k, v in med.items():
     print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")

@@ -190,6 +190,9 @@ class PredictorTrain:
   """Shrink the exported forecast toward the training mean, per channel, by
   factors fitted on the validation clips: lower RMSE on unseen subjects,
   damped arm swing (`TrainConfig.calibrate`)."""
+  keep_last: bool = False
+  """Export the last update's weights instead of those with the lowest
+  validation loss (`TrainConfig.keep_best`)."""
   resume: Path | None = None
   """Checkpoint to continue from (same data and split)."""
 
@@ -205,6 +208,7 @@ def predictor_train(args: PredictorTrain) -> None:
     val_clips=args.val_clips or None,
     lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
     calibrate=args.calibrate,
+    keep_best=not args.keep_last,
   )
   result = train_predictor(
     _dataset(args.data, exclude=args.exclude),
@@ -214,6 +218,7 @@ def predictor_train(args: PredictorTrain) -> None:
     resume=args.resume,
   )
   print(format_table(result.metrics))
+  print(f"exported the weights of update {result.selected_step} of {result.step}")
   print(f"wrote {result.predictor_path} and {result.model_card_path}")
 
 

@@ -6,6 +6,8 @@ import pytest
 import torch
 
 from mjlab_psm.predictor import PredictorConfig, TrainConfig, load_predictor, train
+from mjlab_psm.predictor.dataset import split_by_clip
+from mjlab_psm.predictor.train import Trainer, _checkpoint_path, model_config_for
 
 
 def _weights(result) -> dict[str, torch.Tensor]:
@@ -123,3 +125,62 @@ def test_single_clip_trains_without_held_out_data(dataset, tmp_path, short_cfg):
   assert "validation clips (split by clip, never trained on): none" in (
     result.model_card_path.read_text()
   )
+
+
+def _val_losses(dataset, result, cfg) -> dict[int, float]:
+  """Validation loss of every checkpoint of a run, recomputed from its weights."""
+  train_ds, val_ds = split_by_clip(dataset, result.val_clips)
+  trainer = Trainer(train_ds, cfg, model_config_for(dataset, None))
+  losses = {}
+  for path in sorted((result.out_dir / "checkpoints").iterdir()):
+    trainer.load_state_dict(torch.load(path, weights_only=True))
+    losses[trainer.step] = trainer.validation_loss(val_ds)
+  return losses
+
+
+def test_exports_the_validation_best_weights(dataset, tmp_path, short_cfg):
+  # lr 0.03 overshoots, so the best update is rarely the last one.
+  cfg = short_cfg(updates=60, select_every=10, checkpoint_every=10, lr=0.03)
+  result = train(dataset, tmp_path / "best", cfg, progress=False)
+  losses = _val_losses(dataset, result, cfg)
+  assert result.selected_step == min(losses, key=losses.get)
+  best = torch.load(result.checkpoint_path, weights_only=True)["best"]
+  assert best["loss"] == pytest.approx(losses[result.selected_step], rel=1e-5)
+  exported = torch.jit.load(str(result.predictor_path)).state_dict()
+  _assert_equal_states(
+    {k: exported[k] for k in best["model"]},
+    torch.load(
+      _checkpoint_path(result.out_dir, result.selected_step), weights_only=True
+    )["model"],
+  )
+  card = result.model_card_path.read_text()
+  assert f"exported weights: update {result.selected_step}, the lowest" in card
+
+  last = train(
+    dataset,
+    tmp_path / "last",
+    dataclasses.replace(cfg, keep_best=False),
+    progress=False,
+  )
+  assert last.selected_step == 60
+  exported = torch.jit.load(str(last.predictor_path)).state_dict()
+  final = torch.load(last.checkpoint_path, weights_only=True)["model"]
+  _assert_equal_states({k: exported[k] for k in final}, final)
+
+
+def test_resume_keeps_the_best_so_far(dataset, tmp_path, short_cfg):
+  # The best of this schedule is update 50 (see the test above): a resume that
+  # forgot it would pick 60.
+  cfg = short_cfg(updates=60, select_every=10, lr=0.03)
+  straight = train(dataset, tmp_path / "straight", cfg, progress=False)
+  half = train(
+    dataset, tmp_path / "half", dataclasses.replace(cfg, updates=50), progress=False
+  )
+  resumed = train(
+    dataset, tmp_path / "resumed", cfg, resume=half.checkpoint_path, progress=False
+  )
+  assert resumed.selected_step == straight.selected_step == 50
+  a = torch.load(straight.checkpoint_path, weights_only=True)["best"]
+  b = torch.load(resumed.checkpoint_path, weights_only=True)["best"]
+  assert a["loss"] == b["loss"]
+  _assert_equal_states(a["model"], b["model"])

@@ -53,6 +53,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     f"- updates: {training.get('final_step', '?')} (configured {cfg.get('updates', '?')}), "
     f"batch {cfg.get('batch_size', '?')}, Adam lr {cfg.get('lr', '?')}, "
     f"weight decay {cfg.get('weight_decay', '?')}, grad clip {cfg.get('grad_clip', '?')}",
+    _selected(training),
     f"- lambda_body {cfg.get('lambda_body', '?')}, lambda_sym {cfg.get('lambda_sym_max', '?')} "
     f"(ramped over {cfg.get('sym_ramp_updates', '?')} updates), "
     f"input noise {cfg.get('input_noise_std', '?')}",
@@ -67,6 +68,17 @@ def model_card(metadata: Mapping[str, Any]) -> str:
   lines += _calibration(metadata.get("calibration"), metadata["target_names"])
   lines += _metrics(metrics, f"{training.get('metrics_split', '?')} split")
   return "\n".join(lines) + "\n"
+
+
+def _selected(training: Mapping[str, Any]) -> str:
+  selected = training.get("selected")
+  if selected is None or selected["rule"] == "last":
+    return "- exported weights: the last update's"
+  return (
+    f"- exported weights: update {selected['step']}, the {selected['rule']} "
+    f"({selected['val_loss']:.4f}, checked every {training['config']['select_every']} "
+    "updates)"
+  )
 
 
 def write_model_card(path: str | Path, metadata: Mapping[str, Any]) -> Path:

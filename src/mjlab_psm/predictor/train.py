@@ -64,6 +64,13 @@ class TrainConfig:
   it. Opt-in: on a subject it never saw it buys a little RMSE by damping the
   forecast (LAFAN1, subject 2: 0.257 vs 0.325 rad, arm amplitude x 0.3), a
   weaker target for the style reward. Without held-out clips it is skipped."""
+  keep_best: bool = True
+  """With held-out clips, export the weights with the lowest validation loss
+  (`Trainer.validation_loss`, checked every `select_every` updates) rather
+  than the last: the schedule runs in full, but on the shared clips (three
+  training subjects) the held-out upper-body error starts rising after a few
+  hundred updates while the training loss keeps falling."""
+  select_every: int = 100
   eval_every: int = 1000
   checkpoint_every: int = 5000
   log_every: int = 50
@@ -83,6 +90,9 @@ class TrainResult:
   model_card_path: Path
   checkpoint_path: Path
   step: int
+  """Updates run."""
+  selected_step: int
+  """The update whose weights were exported (`TrainConfig.keep_best`)."""
   val_clips: tuple[str, ...]
   metrics: dict[str, Any]
   """`evaluate_predictor` on the held-out clips (training clips if none), of
@@ -108,6 +118,8 @@ class Trainer:
     self.generator = torch.Generator(device=self.device)
     self.generator.manual_seed(cfg.seed)
     self.step = 0
+    self.best: dict[str, Any] | None = None
+    """{"step", "loss", "model"}: the lowest validation loss seen so far."""
     weights = LossWeights(
       cfg.lambda_body, cfg.smooth_waist, cfg.smooth_foot, cfg.smooth_duty
     )
@@ -149,6 +161,43 @@ class Trainer:
     out["lambda_sym"] = torch.tensor(lambda_sym)
     return out
 
+  @torch.no_grad()
+  def validation_loss(self, val_ds: PredictorDataset, batch_size: int = 8192) -> float:
+    """The data terms of the training loss (upper + lambda_body * gait,
+    normalised, no input noise) on the held-out clips."""
+    self.model.eval()
+    history, command = self.model.normalize_inputs(
+      torch.as_tensor(val_ds.history, device=self.device),
+      torch.as_tensor(val_ds.command, device=self.device),
+    )
+    target = self.model.normalize_target(
+      torch.as_tensor(val_ds.target, device=self.device)
+    )
+    upper = gait = torch.zeros((), device=self.device)
+    for i in range(0, len(history), batch_size):
+      sq = (
+        self.model.forward_normalized(
+          history[i : i + batch_size], command[i : i + batch_size]
+        )
+        - target[i : i + batch_size]
+      ).square()
+      upper = upper + sq[..., : val_ds.num_upper].mean(dim=(1, 2)).sum()
+      gait = gait + sq[..., val_ds.num_upper :].mean(dim=(1, 2)).sum()
+    self.model.train()
+    return float((upper + self.cfg.lambda_body * gait) / len(history))
+
+  def track_best(self, val_ds: PredictorDataset) -> float:
+    """Validation loss now; keeps a copy of the weights if it is the lowest."""
+    loss = self.validation_loss(val_ds)
+    if self.best is None or loss < self.best["loss"]:
+      weights = {k: v.detach().clone() for k, v in self.model.state_dict().items()}
+      self.best = {"step": self.step, "loss": loss, "model": weights}
+    return loss
+
+  def restore_best(self) -> None:
+    if self.best is not None:
+      self.model.load_state_dict(self.best["model"])
+
   def state_dict(self, val_clips: tuple[str, ...]) -> dict[str, Any]:
     return {
       "format": CHECKPOINT_FORMAT,
@@ -160,6 +209,7 @@ class Trainer:
       "model_config": asdict(self.model_cfg),
       "train_config": asdict(self.cfg),
       "val_clips": list(val_clips),
+      "best": self.best,
     }
 
   def load_state_dict(self, state: Mapping[str, Any]) -> None:
@@ -169,6 +219,9 @@ class Trainer:
     self.model.load_state_dict({**ones, **state["model"]})
     self.optimizer.load_state_dict(state["optimizer"])
     self.step = int(state["step"])
+    self.best = state.get("best")
+    if self.best is not None:
+      self.best = {**self.best, "model": {**ones, **self.best["model"]}}
     if state["generator_device"] == self.device.type:
       self.generator.set_state(state["generator"])
     else:
@@ -195,7 +248,8 @@ def train(
 
   Writes `checkpoints/step_XXXXXXX.pt` (every `checkpoint_every` updates and at
   the end), TensorBoard logs, `predictor.pt` (TorchScript with metadata) and
-  `predictor.md` (model card). With `resume`, continues from that checkpoint's
+  `predictor.md` (model card). The exported weights are the validation-best
+  ones unless `cfg.keep_best` is off or there are no held-out clips. With `resume`, continues from that checkpoint's
   step up to `cfg.updates`, with the checkpoint's model config and split.
   """
   ds = load_dataset(data)
@@ -242,6 +296,14 @@ def train(
   if not checkpoint.is_file():  # resumed at or past the end: nothing ran
     _save_checkpoint(trainer, out, val_clips)
 
+  selected = {"step": trainer.step, "rule": "last"}
+  if cfg.keep_best and val_ds is not None and trainer.best is not None:
+    trainer.restore_best()
+    selected = {
+      "step": trainer.best["step"],
+      "rule": "lowest validation loss",
+      "val_loss": trainer.best["loss"],
+    }
   eval_ds = val_ds if val_ds is not None else train_ds
   metrics = evaluate_predictor(view, eval_ds, train_data=train_ds)
   split = "validation" if val_ds is not None else "train"
@@ -260,6 +322,7 @@ def train(
   training = {
     "config": asdict(cfg),
     "final_step": trainer.step,
+    "selected": selected,
     "final_train_losses": last_train,
     "metrics": metrics,
     "metrics_split": split,
@@ -271,7 +334,14 @@ def train(
   predictor_path = export_predictor(trainer.model, out / "predictor.pt", metadata)
   card = write_model_card(out / "predictor.md", metadata)
   return TrainResult(
-    out, predictor_path, card, checkpoint, trainer.step, val_clips, metrics
+    out,
+    predictor_path,
+    card,
+    checkpoint,
+    trainer.step,
+    selected["step"],
+    val_clips,
+    metrics,
   )
 
 
@@ -308,6 +378,10 @@ def _run(
       sums, count = {}, 0
       postfix.update(loss=last_train["total"], sym=last_train["sym"])
       bar.set_postfix(postfix, refresh=False)
+    if val_ds is not None and (step % cfg.select_every == 0 or last):
+      val_loss = trainer.track_best(val_ds)
+      writer.add_scalar("val/loss", val_loss, step)
+      postfix["best"] = trainer.best["step"]
     if val_ds is not None and (step % cfg.eval_every == 0 or last):
       metrics = evaluate_predictor(view, val_ds)
       _log_metrics(writer, metrics, step)
