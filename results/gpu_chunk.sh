@@ -20,7 +20,9 @@
 # PPO settings (`mjlab_psm.tasks.fork`), so one shared locomotion phase is the
 # matched start for both and saves 300 iterations of device time. Without
 # IN_DIR/psm.pt or IN_DIR/vanilla_FORK.pt, PSM waits for this chunk's Vanilla
-# to write model_FORK.pt.
+# to write model_FORK.pt. PSM_PREDICTOR (a path) gives PSM runs that predictor
+# instead of the bundled one: the PSM run of results/ was trained on
+# results/policies/predictor_g1_v1.pt and continues only on it.
 set -uo pipefail
 secs=$1
 in=$(realpath "$2")
@@ -46,6 +48,7 @@ launch() { # run-name task [train args...]
 }
 
 resume() { [ -f "$in/$1.pt" ] && echo "--resume-from $in/$1.pt" || true; }
+predictor=${PSM_PREDICTOR:+--predictor $(realpath "$PSM_PREDICTOR")}
 
 newest() { # newest model_N.pt under a run's logs
   find "$runs/$1/logs" -name 'model_*.pt' 2>/dev/null |
@@ -58,7 +61,7 @@ fork_psm_when_ready() {
     if [ -n "$f" ]; then
       sleep 10 # let torch.save finish
       cp "$f" "$runs/vanilla_$fork.pt" && cp "$f" "$out/vanilla_$fork.pt"
-      launch psm G1-Velocity-PSM --fork-from "$runs/vanilla_$fork.pt"
+      launch psm G1-Velocity-PSM --fork-from "$runs/vanilla_$fork.pt" $predictor
       wait
       return
     fi
@@ -71,9 +74,9 @@ for name in $run_names; do
   vanilla) launch vanilla G1-Velocity-Vanilla $(resume vanilla) ;;
   psm)
     if [ -f "$in/psm.pt" ]; then
-      launch psm G1-Velocity-PSM --resume-from "$in/psm.pt"
+      launch psm G1-Velocity-PSM --resume-from "$in/psm.pt" $predictor
     elif [ -f "$in/vanilla_$fork.pt" ]; then
-      launch psm G1-Velocity-PSM --fork-from "$in/vanilla_$fork.pt"
+      launch psm G1-Velocity-PSM --fork-from "$in/vanilla_$fork.pt" $predictor
     else
       fork_psm_when_ready &
     fi

@@ -52,10 +52,17 @@ def test_psm_and_vanilla_export_the_same_interface(exports):
 
 
 def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
-  """The documented continuation: `mjlab-psm train --resume-from model_N.pt`."""
+  """The documented continuation: `mjlab-psm train --resume-from model_N.pt`,
+  here on a given predictor file (a run keeps the predictor it started with)."""
+  from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
+  predictor = tmp_path / "predictor_v1.pt"
+  shutil.copy(bundled_predictor_path(), predictor)
   train = ("train", "--num-envs", "4", "--iterations", "2")
-  out = run_psm(*train, "--resume-from", str(ckpt), cwd=tmp_path)
+  out = run_psm(
+    *train, "--resume-from", str(ckpt), "--predictor", str(predictor), cwd=tmp_path
+  )
   assert "Loading model checkpoint" in out.stdout
   runs = [p for p in (tmp_path / "logs" / "rsl_rl" / "g1_velocity_psm").iterdir()]
   new = [p for p in runs if not p.name.startswith("resumed_")]
@@ -63,6 +70,19 @@ def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
   done = int(ckpt.stem.split("_")[1])
   saved = sorted(p.name for p in new[0].glob("model_*.pt"))
   assert any(int(n[6:-3]) > done for n in saved), (ckpt, saved)
+  (env_yaml,) = new[0].rglob("env.yaml")
+  assert f"predictor_path: {predictor}" in env_yaml.read_text()
+
+
+def test_predictor_flag_is_refused_without_style_terms(run_psm, tmp_path):
+  predictor = tmp_path / "p.pt"
+  predictor.write_bytes(b"")
+  train = ("train", "--task", "G1-Velocity-Vanilla", "--predictor", str(predictor))
+  out = run_psm(*train, cwd=tmp_path, ok=False)
+  assert out.returncode != 0 and "has no PSM style terms" in out.stderr
+  train = ("train", "--predictor", str(tmp_path / "missing.pt"))
+  out = run_psm(*train, cwd=tmp_path, ok=False)
+  assert out.returncode != 0 and "no such file" in out.stderr
 
 
 def test_psm_forks_from_a_vanilla_checkpoint(exports, run_psm, tmp_path):

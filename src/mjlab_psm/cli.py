@@ -83,6 +83,9 @@ class Train:
   unchanged: `mjlab_psm.tasks.fork`)."""
   motion_file: Path | None = None
   """G1-Tracking only: the reference clip (LAFAN1-G1 CSV, BONES-SEED CSV, npz)."""
+  predictor: Path | None = None
+  """Tasks with PSM style terms only: the frozen predictor (TorchScript);
+  default: the bundled one. A run continues on the predictor it started with."""
   seed: int | None = None
   """PPO and environment seed (default: the task's)."""
   save_interval: int | None = None
@@ -143,6 +146,12 @@ def train(args: Train) -> None:
     from mjlab_psm.tasks.tracking import use_clip
 
     use_clip(cfg.env, args.task, args.motion_file)
+  if args.predictor is not None:
+    if "psm" not in cfg.env.commands:
+      raise ValueError(f"--predictor: task {args.task!r} has no PSM style terms")
+    if not args.predictor.is_file():
+      raise FileNotFoundError(f"--predictor {args.predictor}: no such file")
+    cfg.env.commands["psm"].predictor_path = str(args.predictor.resolve())
   if args.resume_from is not None and args.fork_from is not None:
     raise ValueError("--resume-from and --fork-from exclude each other")
   start, widen = args.resume_from, 0

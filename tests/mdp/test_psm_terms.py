@@ -97,9 +97,10 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
   """Replaying a held-out clip scores higher r_up than the same replay with the
   upper body frozen at the default pose.
 
-  The bundled predictor generalises poorly to the held-out subject (see its
-  model card), so the gap is small (about 0.41-0.43 vs 0.32-0.40 measured);
-  the test guards its direction, the closing notes track its size.
+  The held-out subject's posture differs from the training subjects', which
+  keeps the gap moderate (bundled swing-only predictor: 0.56 vs 0.43 on this
+  segment; the previous one: about 0.42 vs 0.36); the test guards its
+  direction, the closing notes track its size.
   """
   clip = load_lafan1_csv(shared_clips_dir / "walk1_subject2.csv")
   seg = walking_segments(clip, WalkingFilterCfg())[0].segment(0, 500)

@@ -67,6 +67,12 @@ def model_card(metadata: Mapping[str, Any]) -> str:
   ]
   lines += _calibration(metadata.get("calibration"), metadata["target_names"])
   lines += _metrics(metrics, f"{training.get('metrics_split', '?')} split")
+  if highpass is not None and metrics:
+    lines += [
+      "The upper-body figures above are against the swing-only targets it was "
+      "trained on; `mjlab-psm predictor eval --clips DIR` scores raw joint angles.",
+      "",
+    ]
   return "\n".join(lines) + "\n"
 
 
