@@ -87,22 +87,30 @@ def _labelled(fn: Callable, label: str) -> Callable:
   return wrapped
 
 
-def build(task: str, num_envs: int):
+def build(
+  task: str,
+  num_envs: int,
+  device: str = "cpu",
+  wrap: Callable[[Callable, str], Callable] = _labelled,
+  predictor_dtype: str = "float32",
+):
+  """The task's env with its style curriculum dropped and each part of PARTS
+  wrapped by `wrap(fn, label)`."""
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.tasks.registry import load_env_cfg
 
   cfg = load_env_cfg(task)
   cfg.scene.num_envs = num_envs
   cfg.curriculum.pop("style", None)
-  env = ManagerBasedRlEnv(cfg, device="cpu")
-  env.reward_manager.compute = _labelled(
-    env.reward_manager.compute, PARTS["reward terms"]
-  )
+  if "psm" in cfg.commands:
+    cfg.commands["psm"].predictor_dtype = predictor_dtype
+  env = ManagerBasedRlEnv(cfg, device=device)
+  env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")
-    state._update_command = _labelled(state._update_command, PARTS["StyleState update"])
-    state.measure = _labelled(state.measure, PARTS["descriptor measurement"])
-    state.predictor = _labelled(state.predictor, PARTS["  predictor call"])
+    state._update_command = wrap(state._update_command, PARTS["StyleState update"])
+    state.measure = wrap(state.measure, PARTS["descriptor measurement"])
+    state.predictor = wrap(state.predictor, PARTS["  predictor call"])
   return env
 
 

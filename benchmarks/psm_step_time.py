@@ -1,0 +1,111 @@
+"""PSM vs Vanilla: milliseconds per env step, by part, on the device.
+
+`psm_overhead.py` gives the PSM/Vanilla iteration-time ratio; this says where
+PSM's extra time goes, with the parts of `psm_step_ops.py` (StyleState
+update, its predictor call, one descriptor measurement, the reward terms).
+Each part is timed between two device synchronisations, which removes the
+overlap of the GPU's queue with Python: the parts show where time is spent,
+and the unsynchronised env step (timed separately, first) is the true total.
+Zero actions, style curriculum dropped (every style term runs). Figures only.
+
+    python benchmarks/psm_step_time.py --num-envs 4096 --device cuda
+    python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --predictor-dtype float16
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter
+from collections.abc import Callable
+
+from psm_step_ops import PARTS, TASKS, build
+
+
+def _sync(device: str) -> None:
+  if device != "cpu":
+    import torch
+
+    torch.cuda.synchronize()
+
+
+def step_times(env, steps: int, warmup: int, device: str, totals: Counter) -> float:
+  """Seconds per unsynchronised env step; fills `totals` with the synchronised
+  parts' seconds over a second run of `steps` steps."""
+  import torch
+
+  action = torch.zeros(env.num_envs, env.action_manager.total_action_dim, device=device)
+  env.reset()
+  with torch.inference_mode():
+    for _ in range(warmup):
+      env.step(action)
+    _sync(device)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+      env.step(action)
+    _sync(device)
+    free = (time.perf_counter() - t0) / steps
+    totals.clear()
+    totals["timing"] = 1  # parts record from here on
+    for _ in range(steps):
+      _sync(device)
+      t0 = time.perf_counter()
+      env.step(action)
+      _sync(device)
+      totals[PARTS["env step"]] += time.perf_counter() - t0
+  return free
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("--num-envs", type=int, default=4096)
+  ap.add_argument("--device", default="cuda")
+  ap.add_argument("--steps", type=int, default=48)
+  ap.add_argument("--warmup", type=int, default=24)
+  ap.add_argument(
+    "--predictor-dtype", choices=("float32", "float16"), default="float32"
+  )
+  args = ap.parse_args()
+  if args.device == "cpu":
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  import torch
+
+  def timed(totals: Counter) -> Callable[[Callable, str], Callable]:
+    def wrap(fn: Callable, label: str) -> Callable:
+      def wrapped(*a, **kw):
+        if not totals["timing"]:
+          return fn(*a, **kw)
+        _sync(args.device)
+        t0 = time.perf_counter()
+        out = fn(*a, **kw)
+        _sync(args.device)
+        totals[label] += time.perf_counter() - t0
+        return out
+
+      return wrapped
+
+    return wrap
+
+  rows: dict[str, dict[str, float]] = {}
+  for key, task in TASKS.items():
+    totals: Counter = Counter()
+    env = build(task, args.num_envs, args.device, timed(totals), args.predictor_dtype)
+    free = step_times(env, args.steps, args.warmup, args.device, totals)
+    env.close()
+    rows[key] = {k: 1e3 * v / args.steps for k, v in totals.items() if k != "timing"}
+    rows[key]["unsynchronised env step"] = 1e3 * free
+  name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
+  print(
+    f"ms per env step ({name}, {args.num_envs} envs, {args.steps} steps, "
+    f"predictor {args.predictor_dtype}); parts synchronised, see the docstring"
+  )
+  print(f"{'part':<26}{'vanilla':>10}{'psm':>10}{'psm - vanilla':>15}")
+  for label in ["unsynchronised env step", *filter(None, PARTS.values())]:
+    name = next((k for k, v in PARTS.items() if v == label), label)
+    v, p = rows["vanilla"].get(label, 0.0), rows["psm"].get(label, 0.0)
+    print(f"{name:<26}{v:>10.2f}{p:>10.2f}{p - v:>15.2f}")
+
+
+if __name__ == "__main__":
+  main()
