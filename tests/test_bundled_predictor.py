@@ -1,0 +1,62 @@
+"""The predictor shipped in the package: what its card promises, checked on the
+real held-out clips."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+from mjlab_psm.predictor import load_predictor
+
+HELD_OUT = ("walk1_subject2", "walk3_subject2")
+
+
+def test_bundled_predictor_is_small_and_matches_the_robot():
+  path = bundled_predictor_path()
+  assert path.stat().st_size <= 1_000_000
+  meta = load_predictor(path).metadata  # checks it against the G1 spec
+  data = meta["training"]["data"]
+  assert not set(HELD_OUT) & set(data["train_clips"] + data["val_clips"])
+  assert path.with_suffix(".md").is_file()
+
+
+def test_bundled_predictor_loads_with_plain_torch(tmp_path):
+  """No project code in the child process: `torch.jit.load` alone runs it."""
+  code = (
+    "import sys, torch\n"
+    "m = torch.jit.load(sys.argv[1])\n"
+    "out = m(torch.zeros(4, 25, 17), torch.zeros(4, 18))\n"
+    "assert not any(k.startswith('mjlab') for k in sys.modules)\n"
+    "print(tuple(out.shape), bool(torch.isfinite(out).all()))\n"
+  )
+  run = subprocess.run(
+    [sys.executable, "-c", code, str(bundled_predictor_path())],
+    capture_output=True,
+    text=True,
+    timeout=120,
+    cwd=tmp_path,
+  )
+  assert run.returncode == 0, run.stderr[-2000:]
+  assert run.stdout.split() == ["(4,", "10,", "25)", "True"]
+
+
+@pytest.mark.slow
+def test_bundled_predictor_beats_both_baselines_on_held_out_clips(
+  shared_clips_dir, run_psm, tmp_path
+):
+  out = tmp_path / "eval.json"
+  args = ("predictor", "eval", "--clips", str(shared_clips_dir), "--json", str(out))
+  run_psm(*args, "--names", *HELD_OUT)
+  results = json.loads(out.read_text())
+  rmse = results["upper_body_rmse"]["predictor"]
+  base = results["baselines"]
+  print(
+    f"held-out upper-body RMSE {rmse:.4f}, mean pose "
+    f"{base['mean_pose']['upper_body_rmse']:.4f}, linear "
+    f"{base['linear']['upper_body_rmse']:.4f}"
+  )
+  assert sorted(results["clips"]) == sorted(HELD_OUT)
+  assert rmse < base["mean_pose"]["upper_body_rmse"]
+  assert rmse < base["linear"]["upper_body_rmse"]
