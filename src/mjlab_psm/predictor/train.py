@@ -164,7 +164,7 @@ class Trainer:
   @torch.no_grad()
   def validation_loss(self, val_ds: PredictorDataset, batch_size: int = 8192) -> float:
     """The data terms of the training loss (upper + lambda_body * gait,
-    normalised, no input noise) on the held-out clips."""
+    normalised, no input noise or symmetry term) on the held-out clips."""
     self.model.eval()
     history, command = self.model.normalize_inputs(
       torch.as_tensor(val_ds.history, device=self.device),
@@ -173,18 +173,14 @@ class Trainer:
     target = self.model.normalize_target(
       torch.as_tensor(val_ds.target, device=self.device)
     )
-    upper = gait = torch.zeros((), device=self.device)
+    total = torch.zeros((), device=self.device)
     for i in range(0, len(history), batch_size):
-      sq = (
-        self.model.forward_normalized(
-          history[i : i + batch_size], command[i : i + batch_size]
-        )
-        - target[i : i + batch_size]
-      ).square()
-      upper = upper + sq[..., : val_ds.num_upper].mean(dim=(1, 2)).sum()
-      gait = gait + sq[..., val_ds.num_upper :].mean(dim=(1, 2)).sum()
+      batch = slice(i, i + batch_size)
+      terms = self.loss(self.model, history[batch], command[batch], target[batch], 0.0)
+      data = terms["upper"] + self.cfg.lambda_body * terms["gait"]
+      total = total + data * len(history[batch])
     self.model.train()
-    return float((upper + self.cfg.lambda_body * gait) / len(history))
+    return float(total / len(history))
 
   def track_best(self, val_ds: PredictorDataset) -> float:
     """Validation loss now; keeps a copy of the weights if it is the lowest."""
@@ -249,8 +245,9 @@ def train(
   Writes `checkpoints/step_XXXXXXX.pt` (every `checkpoint_every` updates and at
   the end), TensorBoard logs, `predictor.pt` (TorchScript with metadata) and
   `predictor.md` (model card). The exported weights are the validation-best
-  ones unless `cfg.keep_best` is off or there are no held-out clips. With `resume`, continues from that checkpoint's
-  step up to `cfg.updates`, with the checkpoint's model config and split.
+  ones unless `cfg.keep_best` is off or there are no held-out clips. With
+  `resume`, continues from that checkpoint's step up to `cfg.updates`, with
+  the checkpoint's model config and split.
   """
   ds = load_dataset(data)
   out = Path(out_dir)
