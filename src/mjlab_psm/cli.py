@@ -192,6 +192,8 @@ class PredictorTrain:
   """Validation clips (split by clip); default: the last training clip."""
   no_symmetry: bool = False
   """Ablation: train without the mirror-symmetry loss."""
+  mirror_augment: bool = False
+  """Mirror each sampled window with probability 1/2 (`TrainConfig.mirror_augment`)."""
   center_history: bool = False
   """Feed the GRU each window's joints minus their window mean (a new model;
   ignored with --resume, which keeps the checkpoint's model config)."""
@@ -218,6 +220,7 @@ def predictor_train(args: PredictorTrain) -> None:
     lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
     calibrate=args.calibrate,
     keep_best=not args.keep_last,
+    mirror_augment=args.mirror_augment,
   )
   result = train_predictor(
     _dataset(args.data, exclude=args.exclude),

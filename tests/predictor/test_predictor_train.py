@@ -184,3 +184,20 @@ def test_resume_keeps_the_best_so_far(dataset, tmp_path, short_cfg):
   b = torch.load(resumed.checkpoint_path, weights_only=True)["best"]
   assert a["loss"] == b["loss"]
   _assert_equal_states(a["model"], b["model"])
+
+
+def test_mirror_augmentation_makes_the_model_symmetric(
+  dataset, runs, tmp_path, short_cfg
+):
+  """Mirrored windows alone (no symmetry loss) cut the symmetry error too."""
+  cfg = short_cfg(  # runs["plain"]'s schedule, with mirrored windows
+    updates=200,
+    eval_every=100,
+    checkpoint_every=100,
+    lambda_sym_max=0.0,
+    calibrate=True,
+    mirror_augment=True,
+  )
+  mirrored = train(dataset, tmp_path, cfg, progress=False)
+  plain = runs["plain"].metrics["symmetry_error"]
+  assert mirrored.metrics["symmetry_error"] < 0.6 * plain

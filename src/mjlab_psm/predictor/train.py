@@ -51,6 +51,10 @@ class TrainConfig:
   """lambda_sym grows linearly from 0 to lambda_sym_max over these updates."""
   input_noise_std: float = 0.01
   """Gaussian noise on normalised history and command during training."""
+  mirror_augment: bool = False
+  """Mirror each sampled window (history, command and target) with
+  probability 1/2: left-right symmetric data by construction, and twice the
+  gaits to learn from (each subject's mirror image is a plausible walker)."""
   smooth_waist: float = 1e-2
   smooth_foot: float = 1e-2
   smooth_duty: float = 1e-2
@@ -142,6 +146,12 @@ class Trainer:
       len(self.history), (cfg.batch_size,), generator=gen, device=self.device
     )
     history, command, target = self.history[idx], self.command[idx], self.target[idx]
+    if cfg.mirror_augment:
+      flip = torch.rand(cfg.batch_size, generator=gen, device=self.device) < 0.5
+      m = self.loss
+      history = torch.where(flip[:, None, None], m.mirror_history(history), history)
+      command = torch.where(flip[:, None], m.mirror_command(command), command)
+      target = torch.where(flip[:, None, None], m.mirror_target(target), target)
     if cfg.input_noise_std > 0:
       history = history + cfg.input_noise_std * torch.randn(
         history.shape, generator=gen, device=self.device
