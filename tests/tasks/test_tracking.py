@@ -294,3 +294,19 @@ def test_psm_cli_refuses_a_clip_for_a_velocity_task(clip_csv: Path, run_psm) -> 
   run = run_psm(*train, ok=False)
   assert run.returncode != 0
   assert "has no motion command" in run.stderr
+
+
+def test_a_fall_costs_the_termination_price(env: ManagerBasedRlEnv) -> None:
+  """Only the env that falls pays `termination` (-1000 x dt = -20)."""
+  robot = env.scene["robot"]
+  pose = robot.data.root_link_pose_w.clone()
+  pose[0, 3:] = torch.tensor([0.0, 1.0, 0.0, 0.0])  # upside down: fell over
+  robot.write_root_link_pose_to_sim(pose[:1], env_ids=torch.tensor([0]))
+  _, reward, terminated, _, _ = env.step(
+    torch.zeros(env.num_envs, env.action_manager.total_action_dim)
+  )
+  assert terminated.tolist() == [True, False]
+  per_term = [dict(env.reward_manager.get_active_iterable_terms(i)) for i in (0, 1)]
+  assert per_term[0]["termination"] == [-1000.0]  # per second, before dt
+  assert per_term[1]["termination"] == [0.0]
+  assert reward[0] < -15.0 < reward[1]

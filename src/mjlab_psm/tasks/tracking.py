@@ -35,9 +35,15 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
 - no BeyondMimic reset perturbations (root pose +-0.1 rad, root velocity
   +-0.5 m/s and +-0.5 rad/s, joints +-0.1 rad): the velocity tasks reset with
   zero velocity and no joint noise, so the three tasks share one reset and
-  push randomisation. (A first H100 run with them, 4096 envs, still fell
-  within 8-20 steps after 217 iterations, where Vanilla's episodes had grown
-  to ~100 steps by iteration 200; the perturbations are the likeliest cause.)
+  push randomisation.
+- one reward term more, `termination` (mjlab's `is_terminated`, weight
+  -1000, i.e. -20 per fall after mjlab's dt scaling): started mid-stride at
+  the clip's speed, the robot earns almost none of r_loco's positive terms in
+  the first iterations while the action-rate penalty costs ~0.12 every step,
+  so a return that falls with episode length teaches PPO to fall at once
+  (episodes shrank from 38 to 7 steps in 60 CPU iterations, below the
+  zero-action policy's 42; with this term they hold; results/README,
+  "Tracking"). The velocity tasks start standing, with small commands first.
 - ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
   bundling the reference arrays behind a time-step input.
 As in mjlab, a clip that ends mid-episode is resampled (the robot is reset onto
@@ -51,6 +57,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from mjlab.envs import ManagerBasedRlEnvCfg
+from mjlab.envs.mdp.rewards import is_terminated
 from mjlab.managers.curriculum_manager import CurriculumTermCfg
 from mjlab.managers.observation_manager import ObservationTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
@@ -76,6 +83,7 @@ MOTION = "motion"
 TWIST = "twist"
 """Name the velocity tasks' rewards and `command` observation read."""
 IMITATION = "imitation_upper_body"
+TERMINATION = "termination"
 
 
 def tracks_clip(env_cfg: ManagerBasedRlEnvCfg) -> bool:
@@ -124,6 +132,7 @@ def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
       params={"command_name": MOTION, "asset_cfg": deepcopy(upper)},
     )
 
+  cfg.rewards[TERMINATION] = RewardTermCfg(func=is_terminated, weight=-1000.0)
   cfg.rewards[IMITATION] = RewardTermCfg(
     func=imitation_upper_body,
     weight=style.upper_weight,
