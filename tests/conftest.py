@@ -8,12 +8,49 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 
 import shutil  # noqa: E402
 import subprocess  # noqa: E402
+import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 HELD_OUT = ("walk1_subject2", "walk3_subject2")
+
+
+_FRESH_LOAD = """
+import sys
+sys.modules["mjlab_psm"] = None  # any import of project code would now fail
+import torch
+extra = {"metadata.json": ""}
+module = torch.jit.load(sys.argv[1], _extra_files=extra)
+assert not [m for m, v in sys.modules.items() if m.startswith("mjlab") and v is not None]
+io = torch.load("io.pt")
+torch.save({"out": module(io["history"], io["command"]), "meta": extra["metadata.json"]},
+           "out.pt")
+"""
+
+
+@pytest.fixture(scope="session")
+def fresh_jit_load():
+  """`run(path, history, command, workdir) -> (outputs, metadata JSON)`: a
+  predictor file run by plain `torch.jit.load` in a child Python that cannot
+  import project code."""
+  import torch
+
+  def run(path, history, command, workdir: Path):
+    torch.save({"history": history, "command": command}, workdir / "io.pt")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+    subprocess.run(
+      [sys.executable, "-I", "-W", "ignore", "-c", _FRESH_LOAD, str(path)],
+      cwd=workdir,
+      env=env,
+      check=True,
+      timeout=120,
+    )
+    result = torch.load(workdir / "out.pt")
+    return result["out"], result["meta"]
+
+  return run
 
 
 def _shared_clips_dir() -> Path | None:

@@ -2,10 +2,9 @@
 real held-out clips."""
 
 import json
-import subprocess
-import sys
 
 import pytest
+import torch
 
 from mjlab_psm.mdp.predictor_io import bundled_predictor_path
 from mjlab_psm.predictor import load_predictor
@@ -22,24 +21,17 @@ def test_bundled_predictor_is_small_and_matches_the_robot():
   assert path.with_suffix(".md").is_file()
 
 
-def test_bundled_predictor_loads_with_plain_torch(tmp_path):
-  """No project code in the child process: `torch.jit.load` alone runs it."""
-  code = (
-    "import sys, torch\n"
-    "m = torch.jit.load(sys.argv[1])\n"
-    "out = m(torch.zeros(4, 25, 17), torch.zeros(4, 18))\n"
-    "assert not any(k.startswith('mjlab') for k in sys.modules)\n"
-    "print(tuple(out.shape), bool(torch.isfinite(out).all()))\n"
-  )
-  run = subprocess.run(
-    [sys.executable, "-c", code, str(bundled_predictor_path())],
-    capture_output=True,
-    text=True,
-    timeout=120,
-    cwd=tmp_path,
-  )
-  assert run.returncode == 0, run.stderr[-2000:]
-  assert run.stdout.split() == ["(4,", "10,", "25)", "True"]
+def test_bundled_predictor_loads_with_plain_torch(fresh_jit_load, tmp_path):
+  """No project code in the child process: `torch.jit.load` alone runs it and
+  gives what the project's loader gives."""
+  path = bundled_predictor_path()
+  loaded = load_predictor(path)
+  history, command = torch.zeros(4, 25, 17), torch.zeros(4, 18)
+  out, meta = fresh_jit_load(path, history, command, tmp_path)
+  assert tuple(out.shape) == (4, 10, 25) and bool(torch.isfinite(out).all())
+  with torch.no_grad():
+    torch.testing.assert_close(out, loaded.module(history, command), atol=1e-6, rtol=0)
+  assert json.loads(meta)["target_names"] == list(loaded.metadata["target_names"])
 
 
 @pytest.mark.slow

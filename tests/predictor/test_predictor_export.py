@@ -2,8 +2,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import warnings
 
 import pytest
@@ -19,17 +17,6 @@ from mjlab_psm.predictor import (
   predictor_metadata,
 )
 
-_FRESH_LOAD = """
-import sys
-sys.modules["mjlab_psm"] = None  # any import of project code would now fail
-import torch
-extra = {"metadata.json": ""}
-module = torch.jit.load("predictor.pt", _extra_files=extra)
-io = torch.load("io.pt")
-torch.save({"out": module(io["history"], io["command"]), "meta": extra["metadata.json"]},
-           "out.pt")
-"""
-
 
 @pytest.fixture
 def model(dataset) -> MotionPredictor:
@@ -43,24 +30,17 @@ def _export(model, dataset, path, **changes):
   return export_predictor(model, path, meta)
 
 
-def test_fresh_process_reproduces_eager_outputs(model, dataset, tmp_path):
-  _export(model, dataset, tmp_path / "predictor.pt")
+def test_fresh_process_reproduces_eager_outputs(
+  model, dataset, tmp_path, fresh_jit_load
+):
+  path = _export(model, dataset, tmp_path / "predictor.pt")
   history = torch.from_numpy(dataset.history[:64])
   command = torch.from_numpy(dataset.command[:64])
-  torch.save({"history": history, "command": command}, tmp_path / "io.pt")
-  env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-  subprocess.run(
-    [sys.executable, "-I", "-W", "ignore", "-c", _FRESH_LOAD],
-    cwd=tmp_path,
-    env=env,
-    check=True,
-    timeout=120,
-  )
-  result = torch.load(tmp_path / "out.pt")
+  out, meta = fresh_jit_load(path, history, command, tmp_path)
   with torch.no_grad():
     expected = model(history, command)
-  torch.testing.assert_close(result["out"], expected, atol=1e-5, rtol=0)
-  assert json.loads(result["meta"])["target_names"] == list(dataset.target_names)
+  torch.testing.assert_close(out, expected, atol=1e-5, rtol=0)
+  assert json.loads(meta)["target_names"] == list(dataset.target_names)
 
 
 def test_loaded_module_moves_with_to(model, dataset, tmp_path):
