@@ -30,14 +30,10 @@ def build(
 ):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
-  from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
+  from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
+  from psm_step_ops import benchmark_env_cfg
 
-  env_cfg = load_env_cfg(task)
-  env_cfg.scene.num_envs = num_envs
-  if not curriculum:
-    env_cfg.curriculum.pop("style", None)  # every style term at full weight
-  if "psm" in env_cfg.commands:
-    env_cfg.commands["psm"].predictor_dtype = dtype
+  env_cfg = benchmark_env_cfg(task, num_envs, dtype, curriculum)
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
   runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)

@@ -87,6 +87,23 @@ def _labelled(fn: Callable, label: str) -> Callable:
   return wrapped
 
 
+def benchmark_env_cfg(
+  task: str, num_envs: int, predictor_dtype: str = "float32", curriculum: bool = False
+):
+  """The task's env config at `num_envs`; without `curriculum` PSM's style
+  curriculum is dropped, so every style term runs at full weight (mjlab skips
+  a zero-weight term)."""
+  from mjlab.tasks.registry import load_env_cfg
+
+  cfg = load_env_cfg(task)
+  cfg.scene.num_envs = num_envs
+  if not curriculum:
+    cfg.curriculum.pop("style", None)
+  if "psm" in cfg.commands:
+    cfg.commands["psm"].predictor_dtype = predictor_dtype
+  return cfg
+
+
 def build(
   task: str,
   num_envs: int,
@@ -97,14 +114,10 @@ def build(
   """The task's env with its style curriculum dropped and each part of PARTS
   wrapped by `wrap(fn, label)`."""
   from mjlab.envs import ManagerBasedRlEnv
-  from mjlab.tasks.registry import load_env_cfg
 
-  cfg = load_env_cfg(task)
-  cfg.scene.num_envs = num_envs
-  cfg.curriculum.pop("style", None)
-  if "psm" in cfg.commands:
-    cfg.commands["psm"].predictor_dtype = predictor_dtype
-  env = ManagerBasedRlEnv(cfg, device=device)
+  env = ManagerBasedRlEnv(
+    benchmark_env_cfg(task, num_envs, predictor_dtype), device=device
+  )
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")

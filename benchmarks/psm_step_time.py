@@ -30,11 +30,34 @@ def _sync(device: str) -> None:
     torch.cuda.synchronize()
 
 
-def step_times(env, steps: int, warmup: int, device: str, totals: Counter) -> float:
-  """Seconds per unsynchronised env step; fills `totals` with the synchronised
-  parts' seconds over a second run of `steps` steps."""
+class PartTimer:
+  """Seconds per part of PARTS, recorded only while `active`."""
+
+  def __init__(self, device: str):
+    self.device = device
+    self.active = False
+    self.seconds: Counter = Counter()
+
+  def wrap(self, fn: Callable, label: str) -> Callable:
+    def wrapped(*a, **kw):
+      if not self.active:
+        return fn(*a, **kw)
+      _sync(self.device)
+      t0 = time.perf_counter()
+      out = fn(*a, **kw)
+      _sync(self.device)
+      self.seconds[label] += time.perf_counter() - t0
+      return out
+
+    return wrapped
+
+
+def step_times(env, steps: int, warmup: int, timer: PartTimer) -> float:
+  """Seconds per unsynchronised env step; then fills `timer` with the
+  synchronised parts' seconds over a second run of `steps` steps."""
   import torch
 
+  device = timer.device
   action = torch.zeros(env.num_envs, env.action_manager.total_action_dim, device=device)
   env.reset()
   with torch.inference_mode():
@@ -46,14 +69,13 @@ def step_times(env, steps: int, warmup: int, device: str, totals: Counter) -> fl
       env.step(action)
     _sync(device)
     free = (time.perf_counter() - t0) / steps
-    totals.clear()
-    totals["timing"] = 1  # parts record from here on
+    timer.active = True
     for _ in range(steps):
       _sync(device)
       t0 = time.perf_counter()
       env.step(action)
       _sync(device)
-      totals[PARTS["env step"]] += time.perf_counter() - t0
+      timer.seconds[PARTS["env step"]] += time.perf_counter() - t0
   return free
 
 
@@ -71,29 +93,13 @@ def main() -> None:
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
   import torch
 
-  def timed(totals: Counter) -> Callable[[Callable, str], Callable]:
-    def wrap(fn: Callable, label: str) -> Callable:
-      def wrapped(*a, **kw):
-        if not totals["timing"]:
-          return fn(*a, **kw)
-        _sync(args.device)
-        t0 = time.perf_counter()
-        out = fn(*a, **kw)
-        _sync(args.device)
-        totals[label] += time.perf_counter() - t0
-        return out
-
-      return wrapped
-
-    return wrap
-
   rows: dict[str, dict[str, float]] = {}
   for key, task in TASKS.items():
-    totals: Counter = Counter()
-    env = build(task, args.num_envs, args.device, timed(totals), args.predictor_dtype)
-    free = step_times(env, args.steps, args.warmup, args.device, totals)
+    timer = PartTimer(args.device)
+    env = build(task, args.num_envs, args.device, timer.wrap, args.predictor_dtype)
+    free = step_times(env, args.steps, args.warmup, timer)
     env.close()
-    rows[key] = {k: 1e3 * v / args.steps for k, v in totals.items() if k != "timing"}
+    rows[key] = {k: 1e3 * v / args.steps for k, v in timer.seconds.items()}
     rows[key]["unsynchronised env step"] = 1e3 * free
   name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
   print(
