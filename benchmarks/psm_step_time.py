@@ -84,7 +84,14 @@ def main() -> None:
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--device", default="cuda")
   ap.add_argument("--steps", type=int, default=48)
-  ap.add_argument("--warmup", type=int, default=24)
+  ap.add_argument(
+    "--warmup",
+    type=int,
+    default=100,
+    help="untimed steps first: past the zero-action robots' first fall and "
+    "reset (~72 steps), whose one-time costs would otherwise land in the "
+    "timing of the task that runs first",
+  )
   ap.add_argument(
     "--predictor-dtype", choices=("float32", "float16"), default="float32"
   )
