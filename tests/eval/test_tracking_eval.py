@@ -174,18 +174,19 @@ def test_tracking_rollout_starts_on_the_clip_and_logs_its_twist(env, schedules, 
 
   def recording(obs):
     frames.append(motion.time_steps.clone())
-    poses.append(robot.data.root_link_pos_w - env.env.scene.env_origins)
+    poses.append(robot.data.joint_pos.clone())
     return zero(obs)
 
   r = run_rollouts(env, recording, specs, fall_height=0.4)
   frames = torch.stack(frames).numpy()
   # When the policy acts at step k the motion is at clip frame first + k (so
   # frame k is logged with the counter at first + k + 1), the robot having
-  # started in the clip's state one frame earlier, as after mjlab's reset.
-  start_pos = motion.motion.body_pos_w[[f - 1 for f in first], 0]
-  torch.testing.assert_close(poses[0], start_pos, atol=1e-5, rtol=0)
-  # The logged command is the clip's twist at those frames, until the fall
-  # (whose reset puts the robot back on the clip's start).
+  # started standing in the default pose, as in the velocity tasks, not in
+  # the clip's state.
+  torch.testing.assert_close(poses[0], robot.data.default_joint_pos)
+  start = motion.motion.joint_pos[[f - 1 for f in first]]
+  assert (start - robot.data.default_joint_pos).abs().max() > 0.05
+  # The logged command is the clip's twist at those frames, until the fall.
   table = env.twist.table.numpy()
   for i, f in enumerate(first):
     up = r.fall_step[i] + 1 if r.fell[i] else r.length[i]

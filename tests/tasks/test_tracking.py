@@ -101,11 +101,11 @@ def test_registration_train_and_play() -> None:
   assert motion.body_names == stock.body_names
   assert motion.anchor_body_name == "torso_link"
   assert motion.sampling_mode == "adaptive" and play_motion.sampling_mode == "start"
-  for m in (motion, play_motion):  # the velocity tasks' reset: no perturbation
-    assert not m.pose_range and not m.velocity_range
-    assert m.joint_position_range == (0.0, 0.0)
-
   velocity = load_env_cfg("G1-Velocity-PSM")
+  # The velocity tasks' reset events put the robot; the clip only picks a frame.
+  assert not motion.reset_to_clip and not play_motion.reset_to_clip
+  for name in ("reset_base", "reset_robot_joints"):
+    assert train.events[name] == velocity.events[name]
   assert set(train.terminations) == set(velocity.terminations)
   assert train.events["push_robot"] == velocity.events["push_robot"]
   assert "push_robot" not in play.events
@@ -310,3 +310,14 @@ def test_a_fall_costs_the_termination_price(env: ManagerBasedRlEnv) -> None:
   assert per_term[0]["termination"] == [-1000.0]  # per second, before dt
   assert per_term[1]["termination"] == [0.0]
   assert reward[0] < -15.0 < reward[1]
+
+
+def test_resets_stand_at_a_sampled_frame(env: ManagerBasedRlEnv) -> None:
+  """The velocity tasks' reset (default pose, at rest); the clip moves on."""
+  env.reset()
+  robot, motion = env.scene["robot"], motion_of(env)
+  torch.testing.assert_close(robot.data.joint_pos, robot.data.default_joint_pos)
+  assert robot.data.root_link_lin_vel_w.abs().max() < 1e-4
+  # The clip at that frame walks with another pose, which was not written.
+  assert (motion.joint_pos - robot.data.joint_pos).abs().max() > 0.05
+  assert motion.body_lin_vel_w[:, 0].norm(dim=-1).min() > 0.1

@@ -195,13 +195,13 @@ class EvalEnv:
     """Put env i where trajectory i begins, right after the batch reset.
 
     A velocity task starts as reset (at rest, command zero): every entry must
-    be None. A tracking task's env i is reset exactly onto its clip
-    (`reset_to_frame`: the reference state, no perturbation) at frame
-    `clip_frames[i].start - 1`, then its frame counter advances once as
-    mjlab's own reset advances it, so that step k shows the policy the command
-    and reference of frame `clip_frames[i][k]` with the robot where the clip
-    was a frame earlier. The counter ends at `clip_frames[i].stop`, which must
-    stay inside the clip: at its end the play clip loops, moving the robot.
+    be None. A tracking task's robot starts as reset too (G1-Tracking writes
+    no clip state: `ClipMotionCommandCfg.reset_to_clip`), and env i's clip is
+    set to frame `clip_frames[i].start - 1` (`reset_to_frame`), then its frame
+    counter advances once as mjlab's own reset advances it, so that step k
+    shows the policy the command and reference of frame `clip_frames[i][k]`.
+    The counter ends at `clip_frames[i].stop`, which must stay inside the
+    clip: at its end the play clip loops.
     """
     tracking = self.motion is not None
     if any((f is not None) != tracking for f in clip_frames):

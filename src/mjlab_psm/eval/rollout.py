@@ -8,8 +8,8 @@ k. So frame k answers command k, which is logged as read off the task's
 `twist` term when the policy acts.
 
 On a tracking task the command follows the clip instead: after the batch
-reset each env is put onto its clip (`EvalEnv.start`), so that u[k] is the
-clip's twist at frame `clip_frames[k]` (and the reference the policy sees,
+reset each env's clip is set to its start (`EvalEnv.start`), so that u[k] is
+the clip's twist at frame `clip_frames[k]` (and the reference the policy sees,
 that frame's pose). A trajectory ends at its own length or at
 its first fall: a non-time-out termination of the task (mjlab's `fell_over`,
 bad orientation, for the velocity tasks) or the root below `fall_height`.

@@ -83,12 +83,26 @@ class ClipMotionCommandCfg(MotionCommandCfg):
   """Converted clips; empty: `$XDG_CACHE_HOME/mjlab-psm/motions` (~/.cache)."""
   robot: str = "unitree_g1"
   """Key of the robot spec in `mjlab_psm.robots.ROBOTS`, for the conversion."""
+  reset_to_clip: bool = True
+  """Write the clip's state at the sampled frame into the robot at each
+  resample (mjlab's reference-state initialisation); False leaves the robot as
+  the reset events put it and only moves the clip's frame."""
 
   def build(self, env: ManagerBasedRlEnv) -> MotionCommand:
     if not self.motion_file:
       raise ValueError("no clip: set --env.commands.motion.motion-file PATH")
     npz = tracking_npz(self.motion_file, ROBOTS[self.robot], self.cache_dir)
-    return MotionCommand(replace(self, motion_file=str(npz)), env)
+    return ClipMotionCommand(replace(self, motion_file=str(npz)), env)
+
+
+class ClipMotionCommand(MotionCommand):
+  """mjlab's motion command, with its reset-state write optional."""
+
+  cfg: ClipMotionCommandCfg
+
+  def _write_reference_state_to_sim(self, *args, **kwargs) -> None:
+    if self.cfg.reset_to_clip:
+      super()._write_reference_state_to_sim(*args, **kwargs)
 
 
 def reference_twist(motion: MotionCommand, dt: float) -> torch.Tensor:

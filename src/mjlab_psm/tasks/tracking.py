@@ -3,8 +3,8 @@
 One policy per reference clip (`--env.commands.motion.motion-file PATH`:
 LAFAN1-G1 CSV, BONES-SEED CSV or tracking npz). BeyondMimic's machinery comes
 from mjlab's `MotionCommand` as its G1 tracking task sets it up (body names,
-"torso_link" anchor, reference-state initialisation, adaptive start sampling
-in training, the clip's start in play). Everything else is
+"torso_link" anchor, adaptive start sampling in training, the clip's start
+in play), without its reference-state initialisation (below). Everything else is
 `g1_locomotion_env_cfg`, so the only difference from G1-Velocity-PSM is where
 the upper-body target comes from: the clip's pose at the current frame here,
 the predictor's forecast there.
@@ -29,25 +29,24 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
   the anchor / end-effector deviation ones, so fall rates compare across tasks;
 - the velocity tasks' observations (no anchor pose, no 58-number joint
   reference), pushes and domain randomisation, for the same reason;
-- the velocity tasks' reset events are dropped: the motion command writes the
-  clip's state at reset (it would overwrite them anyway), and the velocity
-  command curriculum is dropped, the clip sets the speeds;
-- no BeyondMimic reset perturbations (root pose +-0.1 rad, root velocity
-  +-0.5 m/s and +-0.5 rad/s, joints +-0.1 rad): the velocity tasks reset with
-  zero velocity and no joint noise, so the three tasks share one reset and
-  push randomisation.
+- the velocity tasks' reset (standing in the default pose, at rest), not
+  BeyondMimic's reference-state initialisation (the clip's state at the
+  sampled frame, perturbed): the motion command only picks the frame
+  (`reset_to_clip=False`), so the three tasks share one reset. Started
+  mid-stride at the clip's speed, PPO hardly learned: 512 envs on CPU held
+  38 -> 44 steps per episode over 75 iterations (zero actions: 42); standing,
+  128 envs reach 60 by iteration 3 (results/README, "Tracking"). The
+  velocity command curriculum is dropped: the clip sets the speeds;
 - one reward term more, `termination` (mjlab's `is_terminated`, weight
-  -1000, i.e. -20 per fall after mjlab's dt scaling): started mid-stride at
-  the clip's speed, the robot earns almost none of r_loco's positive terms in
-  the first iterations while the action-rate penalty costs ~0.12 every step,
-  so a return that falls with episode length teaches PPO to fall at once
-  (episodes shrank from 38 to 7 steps in 60 CPU iterations, below the
-  zero-action policy's 42; with this term they hold; results/README,
-  "Tracking"). The velocity tasks start standing, with small commands first.
+  -1000, i.e. -20 per fall after mjlab's dt scaling): with the robot started
+  mid-stride, r_loco's positive terms paid almost nothing early while the
+  action-rate penalty cost ~0.12 per step, so PPO learned to fall at once
+  (episodes 38 -> 7 steps in 60 CPU iterations); it is kept with the
+  standing start, which was measured with it.
 - ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
   bundling the reference arrays behind a time-step input.
-As in mjlab, a clip that ends mid-episode is resampled (the robot is reset onto
-the clip), and in play the clip loops.
+As in mjlab, a clip that ends mid-episode is resampled (a new frame, the robot
+left where it is), and in play the clip loops.
 """
 
 from __future__ import annotations
@@ -109,16 +108,12 @@ def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
   motion = ClipMotionCommandCfg(
     **{f.name: getattr(stock, f.name) for f in fields(stock)}
   )
-  # Reset exactly onto the clip, as the velocity tasks reset without velocity
-  # or joint noise (module doc).
-  motion.pose_range, motion.velocity_range = {}, {}
-  motion.joint_position_range = (0.0, 0.0)
   del cfg.commands[TWIST]
   cfg.commands[MOTION] = motion
   cfg.commands[TWIST] = ClipTwistCommandCfg(motion_command_name=MOTION)
 
-  for name in ("reset_base", "reset_robot_joints"):
-    del cfg.events[name]
+  # Start standing, by the velocity tasks' reset events, at a sampled frame.
+  motion.reset_to_clip = False
   cfg.curriculum.pop("command_vel", None)
 
   upper = SceneEntityCfg("robot", joint_names=G1.upper_body_joints, preserve_order=True)
