@@ -4,10 +4,10 @@ One policy per reference clip (`--env.commands.motion.motion-file PATH`:
 LAFAN1-G1 CSV, BONES-SEED CSV or tracking npz). BeyondMimic's machinery comes
 from mjlab's `MotionCommand` as its G1 tracking task sets it up (body names,
 "torso_link" anchor, adaptive start sampling in training, the clip's start
-in play), without its reference-state initialisation (below). Everything else is
-`g1_locomotion_env_cfg`, so the only difference from G1-Velocity-PSM is where
-the upper-body target comes from: the clip's pose at the current frame here,
-the predictor's forecast there.
+in play), without its reference-state initialisation (below). Everything
+else is `g1_locomotion_env_cfg`, so the only difference from G1-Velocity-PSM
+is where the upper-body target comes from: the clip's pose at the current
+frame here, the predictor's forecast there.
 
 Rewards: r_loco unchanged, with the velocity command (`twist`) following the
 clip's smoothed root twist at the current frame, plus r_imit
