@@ -41,8 +41,9 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
   -1000, i.e. -20 per fall after mjlab's dt scaling): with the robot started
   mid-stride, r_loco's positive terms paid almost nothing early while the
   action-rate penalty cost ~0.12 per step, so PPO learned to fall at once
-  (episodes 38 -> 7 steps in 60 CPU iterations); it is kept with the
-  standing start, which was measured with it.
+  (episodes 38 -> 7 steps in 60 CPU iterations). Standing starts need it
+  too: without it 128 CPU envs went 57 -> 60 -> 20 steps at iterations
+  2 / 8 / 32, with it 58 -> 64 by iteration 39.
 - ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
   bundling the reference arrays behind a time-step input.
 As in mjlab, a clip that ends mid-episode is resampled (a new frame, the robot
