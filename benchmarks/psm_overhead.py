@@ -18,11 +18,18 @@ time PSM without its rewards); `--style-curriculum` keeps it.
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import tempfile
 import time
 from dataclasses import asdict
+
+from psm_step_ops import (
+  TASKS,
+  benchmark_env_cfg,
+  device_name,
+  parse_device_args,
+  sync,
+)
 
 
 def build(
@@ -31,7 +38,6 @@ def build(
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
-  from psm_step_ops import benchmark_env_cfg
 
   env_cfg = benchmark_env_cfg(task, num_envs, dtype, curriculum)
   agent_cfg = load_rl_cfg(task)
@@ -42,8 +48,6 @@ def build(
 
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-  ap.add_argument("--num-envs", type=int, default=4096)
-  ap.add_argument("--device", default="cuda")
   ap.add_argument("--rounds", type=int, default=5, help="timed iterations per task")
   ap.add_argument(
     "--style-curriculum",
@@ -51,16 +55,8 @@ def main() -> None:
     help="keep PSM's style curriculum: its first iterations run the style "
     "terms at weight 0 (skipped), so this times the start of training only",
   )
-  ap.add_argument(
-    "--predictor-dtype", choices=("float32", "float16"), default="float32"
-  )
-  args = ap.parse_args()
-  if args.device == "cpu":
-    os.environ["CUDA_VISIBLE_DEVICES"] = ""
-  import torch
-
-  tasks = {"vanilla": "G1-Velocity-Vanilla", "psm": "G1-Velocity-PSM"}
-  times: dict[str, list[float]] = {k: [] for k in tasks}
+  args = parse_device_args(ap)
+  times: dict[str, list[float]] = {k: [] for k in TASKS}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
       k: build(
@@ -71,21 +67,19 @@ def main() -> None:
         args.style_curriculum,
         args.predictor_dtype,
       )
-      for k, t in tasks.items()
+      for k, t in TASKS.items()
     }
     for r in runners.values():
       r.learn(1)  # warm-up: kernel compilation, CUDA graphs, allocator
     for _ in range(args.rounds):
       for k, r in runners.items():
-        if args.device != "cpu":
-          torch.cuda.synchronize()
+        sync(args.device)
         t0 = time.perf_counter()
         r.learn(1)
-        if args.device != "cpu":
-          torch.cuda.synchronize()
+        sync(args.device)
         times[k].append(time.perf_counter() - t0)
   med = {k: statistics.median(v) for k, v in times.items()}
-  name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
+  name = device_name(args.device)
   steps = args.num_envs * 24
   style = "curriculum (weights 0 at first)" if args.style_curriculum else "full weights"
   print(

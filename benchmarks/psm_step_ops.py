@@ -87,6 +87,34 @@ def _labelled(fn: Callable, label: str) -> Callable:
   return wrapped
 
 
+def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
+  """Adds the device benchmarks' --num-envs, --device and --predictor-dtype,
+  parses, and hides CUDA for a CPU run (before torch or Warp starts)."""
+  ap.add_argument("--num-envs", type=int, default=4096)
+  ap.add_argument("--device", default="cuda")
+  ap.add_argument(
+    "--predictor-dtype", choices=("float32", "float16"), default="float32"
+  )
+  args = ap.parse_args()
+  if args.device == "cpu":
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  return args
+
+
+def sync(device: str) -> None:
+  """Wait for the device's queue (nothing to wait for on the CPU)."""
+  if device != "cpu":
+    import torch
+
+    torch.cuda.synchronize()
+
+
+def device_name(device: str) -> str:
+  import torch
+
+  return torch.cuda.get_device_name() if device != "cpu" else "cpu"
+
+
 def benchmark_env_cfg(
   task: str, num_envs: int, predictor_dtype: str = "float32", curriculum: bool = False
 ):

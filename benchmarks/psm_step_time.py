@@ -15,19 +15,11 @@ Zero actions, style curriculum dropped (every style term runs). Figures only.
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from collections import Counter
 from collections.abc import Callable
 
-from psm_step_ops import PARTS, TASKS, build
-
-
-def _sync(device: str) -> None:
-  if device != "cpu":
-    import torch
-
-    torch.cuda.synchronize()
+from psm_step_ops import PARTS, TASKS, build, device_name, parse_device_args, sync
 
 
 class PartTimer:
@@ -42,10 +34,10 @@ class PartTimer:
     def wrapped(*a, **kw):
       if not self.active:
         return fn(*a, **kw)
-      _sync(self.device)
+      sync(self.device)
       t0 = time.perf_counter()
       out = fn(*a, **kw)
-      _sync(self.device)
+      sync(self.device)
       self.seconds[label] += time.perf_counter() - t0
       return out
 
@@ -63,26 +55,24 @@ def step_times(env, steps: int, warmup: int, timer: PartTimer) -> float:
   with torch.inference_mode():
     for _ in range(warmup):
       env.step(action)
-    _sync(device)
+    sync(device)
     t0 = time.perf_counter()
     for _ in range(steps):
       env.step(action)
-    _sync(device)
+    sync(device)
     free = (time.perf_counter() - t0) / steps
     timer.active = True
     for _ in range(steps):
-      _sync(device)
+      sync(device)
       t0 = time.perf_counter()
       env.step(action)
-      _sync(device)
+      sync(device)
       timer.seconds[PARTS["env step"]] += time.perf_counter() - t0
   return free
 
 
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-  ap.add_argument("--num-envs", type=int, default=4096)
-  ap.add_argument("--device", default="cuda")
   ap.add_argument("--steps", type=int, default=48)
   ap.add_argument(
     "--warmup",
@@ -92,14 +82,7 @@ def main() -> None:
     "reset (~72 steps), whose one-time costs would otherwise land in the "
     "timing of the task that runs first",
   )
-  ap.add_argument(
-    "--predictor-dtype", choices=("float32", "float16"), default="float32"
-  )
-  args = ap.parse_args()
-  if args.device == "cpu":
-    os.environ["CUDA_VISIBLE_DEVICES"] = ""
-  import torch
-
+  args = parse_device_args(ap)
   rows: dict[str, dict[str, float]] = {}
   for key, task in TASKS.items():
     timer = PartTimer(args.device)
@@ -108,9 +91,8 @@ def main() -> None:
     env.close()
     rows[key] = {k: 1e3 * v / args.steps for k, v in timer.seconds.items()}
     rows[key]["unsynchronised env step"] = 1e3 * free
-  name = torch.cuda.get_device_name() if args.device != "cpu" else "cpu"
   print(
-    f"ms per env step ({name}, {args.num_envs} envs, {args.steps} steps, "
+    f"ms per env step ({device_name(args.device)}, {args.num_envs} envs, {args.steps} steps, "
     f"predictor {args.predictor_dtype}); parts synchronised, see the docstring"
   )
   print(f"{'part':<26}{'vanilla':>10}{'psm':>10}{'psm - vanilla':>15}")
