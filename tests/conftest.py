@@ -14,7 +14,6 @@ from pathlib import Path  # noqa: E402
 import pytest  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
 
 _FRESH_LOAD = """
