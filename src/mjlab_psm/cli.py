@@ -118,8 +118,9 @@ def _style_target_inputs(env_cfg, task: str) -> int:
   """Critic inputs a PSM task adds to Vanilla's: the style target, if observed."""
   from mjlab_psm.features.layout import FeatureLayout
   from mjlab_psm.robots import ROBOTS
+  from mjlab_psm.tasks.style import STATE
 
-  state = env_cfg.commands.get("psm")
+  state = env_cfg.commands.get(STATE)
   if state is None or "style_target" not in env_cfg.observations["critic"].terms:
     raise ValueError(f"--fork-from: task {task!r}'s critic has no style target")
   return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
@@ -147,11 +148,9 @@ def train(args: Train) -> None:
 
     use_clip(cfg.env, args.task, args.motion_file)
   if args.predictor is not None:
-    if "psm" not in cfg.env.commands:
-      raise ValueError(f"--predictor: task {args.task!r} has no PSM style terms")
-    if not args.predictor.is_file():
-      raise FileNotFoundError(f"--predictor {args.predictor}: no such file")
-    cfg.env.commands["psm"].predictor_path = str(args.predictor.resolve())
+    from mjlab_psm.tasks.style import use_predictor
+
+    use_predictor(cfg.env, args.task, args.predictor)
   if args.resume_from is not None and args.fork_from is not None:
     raise ValueError("--resume-from and --fork-from exclude each other")
   start, widen = args.resume_from, 0

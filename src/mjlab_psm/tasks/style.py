@@ -13,6 +13,7 @@ CLI overrides it in mjlab's tyro style, e.g.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from mjlab.envs import ManagerBasedRlEnvCfg
 from mjlab.managers.curriculum_manager import CurriculumTermCfg
@@ -116,3 +117,13 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
       "steps_per_iteration": style.steps_per_iteration,
     },
   )
+
+
+def use_predictor(env_cfg: ManagerBasedRlEnvCfg, task: str, predictor: Path) -> None:
+  """Give a PSM config's StyleState the frozen predictor at `predictor`;
+  refuses a task without style terms and a missing file."""
+  if STATE not in env_cfg.commands:
+    raise ValueError(f"--predictor: task {task!r} has no PSM style terms")
+  if not predictor.is_file():
+    raise FileNotFoundError(f"--predictor {predictor}: no such file")
+  env_cfg.commands[STATE].predictor_path = str(predictor.resolve())
