@@ -11,8 +11,13 @@
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
 # Runs on one GPU share it (98 % busy with two), so list only those that
-# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL and FORK override the
+# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK and ITERATIONS
+# (per run and chunk, default 5000: until the time is up) override the
 # defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4 SAVE_INTERVAL=1 FORK=3).
+# To stop one run at an iteration while another goes on, call the script twice
+# side by side, e.g. `(ITERATIONS=150 RUNS=tracking_walk1_subject2 bash
+# results/gpu_chunk.sh S IN > trk.log 2>&1) & RUNS=psm bash results/gpu_chunk.sh
+# S IN; wait` after setup (both copy into $OUT; the last writes logs.tgz).
 #
 # PSM starts from Vanilla's checkpoint at iteration FORK (300) with
 # `--fork-from`: until the style curriculum starts there
@@ -42,7 +47,7 @@ launch() { # run-name task [train args...]
   (
     cd "$runs/$name" &&
       timeout $((end - $(date +%s))) python3 -m mjlab_psm.cli train --task "$task" \
-        --device "$device" --num-envs "$num_envs" --iterations 5000 --save-interval "$save" \
+        --device "$device" --num-envs "$num_envs" --iterations "${ITERATIONS:-5000}" --save-interval "$save" \
         "$@" >>"$runs/$name/stdout.log" 2>&1
   ) &
 }

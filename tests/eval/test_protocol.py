@@ -33,7 +33,9 @@ def measured(shared_clips_dir):
   kin = RobotKinematics(G1).forward(seg)
   target = clip_features(seg, kin, FeatureLayout.from_robot(G1)).target.numpy()
   schedules = [
-    Schedule("clip_w0", "turn", np.tile([0.5, 0.0, 0.3], (200, 1)), target[50:]),
+    Schedule(
+      "clip_w0", "turn", np.tile([0.5, 0.0, 0.3], (200, 1)), target[50:], clip="walk1"
+    ),
     scripted_schedules(4.0)[0],
   ]
   trials = plan(schedules, CFG, LIMITS)
@@ -91,6 +93,11 @@ def test_measure(measured):
   assert (m["recovered"], m["censored"], m["fell"]) == (3, 0, 1)
   assert set(m["per_scenario"]) == {"clip/turn", "scripted/forward"}
   assert m["per_scenario"]["scripted/forward"]["upper_body_dtw"]["mean"] is None
+  # Per clip: the clip's window only (the scripted fall is not the clip's).
+  assert list(m["per_clip"]) == ["walk1"]
+  walk1 = m["per_clip"]["walk1"]
+  assert walk1["trajectories"] == 2 and walk1["fall_rate"]["mean"] == 0.0
+  assert walk1["upper_body_dtw"] == m["per_scenario"]["clip/turn"]["upper_body_dtw"]
   push = m["per_disturbance"]["push_forward"]
   assert push["fall_rate"]["mean"] == 25.0 and push["disturbances"] == 4
   assert push["post_disturbance_velocity_error"]["mean"] == pytest.approx(0.2)

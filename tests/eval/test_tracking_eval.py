@@ -228,8 +228,14 @@ def test_report_with_tracking_and_velocity_policies(schedules, tmp_path):
   assert track["per_scenario"]["clip/forward"]["trajectories"] == 3
   assert vel["per_scenario"]["clip/forward"]["trajectories"] == 4
   assert {"scripted/lateral", "scripted/turn"} <= set(vel["per_scenario"])
+  # Per clip: the velocity policy runs every window of it, the tracking one
+  # those that leave room for its warm-up on the clip (3 of 4 here).
+  assert list(track["per_clip"]) == list(vel["per_clip"]) == ["walk"]
+  assert track["per_clip"]["walk"]["trajectories"] == 3
+  assert vel["per_clip"]["walk"]["trajectories"] == 4
   assert track["envelope"]["trials_per_cell"] == 1
   md = (tmp_path / "report.md").read_text()
   assert f"| track | {TASK}@walk |" in md and "| vel | G1-Velocity-Vanilla |" in md
   assert "Tracking policies (TASK@CLIP) follow their clip" in md
+  assert "## Per clip" in md and md.count("| walk | ") == 2
   assert all(p.exists() for p in paths)

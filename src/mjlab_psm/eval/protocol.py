@@ -92,6 +92,8 @@ class Trial:
   spec: RolloutSpec
   reference: np.ndarray | None = None
   cell: tuple[int, int] | None = None
+  clip: str | None = None
+  """Stem of the source clip; None for scripted schedules and the envelope."""
 
 
 def plan(
@@ -116,8 +118,10 @@ def plan(
     pushed = replace(nominal, disturbances=pushes)
     scenario = f"{'clip' if s.reference is not None else 'scripted'}/{s.kind}"
     for r in range(cfg.seeds):
-      trials.append(Trial("nominal", s.name, scenario, r, nominal, s.reference))
-      trials.append(Trial("disturbed", s.name, scenario, r, pushed))
+      trials.append(
+        Trial("nominal", s.name, scenario, r, nominal, s.reference, clip=s.clip)
+      )
+      trials.append(Trial("disturbed", s.name, scenario, r, pushed, clip=s.clip))
   grid = _grid(cfg.envelope)
   if grid is not None:
     steps = round((cfg.envelope_push_s + cfg.envelope_watch_s) * FPS)
@@ -207,6 +211,7 @@ def measure(
       "group": t.group,
       "name": t.name,
       "scenario": t.scenario,
+      "clip": t.clip,
       "replica": t.replica,
       "fell": fell,
       "fall_time_s": float(r.fall_step[n] / FPS) if fell else None,
@@ -223,7 +228,8 @@ def measure(
   events = _events(trials, r, err, cfg)
   return {
     **_summary(rows, events),
-    "per_scenario": _per_scenario(rows),
+    "per_scenario": _per_key(rows, "scenario"),
+    "per_clip": _per_key(rows, "clip"),
     "per_disturbance": _per_disturbance(events),
     "envelope": _envelope(trials, r, cfg),
     "trajectories": rows,
@@ -281,14 +287,18 @@ def _recovery_summary(events: list[dict]) -> dict:
   }
 
 
-def _per_scenario(rows: list[dict]) -> dict:
+def _per_key(rows: list[dict], key: str) -> dict:
+  """Nominal and disturbed figures per value of `key` ("scenario" or "clip").
+
+  Per clip, a tracking policy (its own clip's windows) meets the velocity
+  policies on the same windows.
+  """
   out = {}
-  for scenario in sorted({x["scenario"] for x in rows if x["group"] != "envelope"}):
-    nominal = [x for x in rows if x["scenario"] == scenario and x["group"] == "nominal"]
-    disturbed = [
-      x for x in rows if x["scenario"] == scenario and x["group"] == "disturbed"
-    ]
-    out[scenario] = {
+  groups = ("nominal", "disturbed")
+  for value in sorted({x[key] for x in rows if x["group"] in groups} - {None}):
+    nominal = [x for x in rows if x[key] == value and x["group"] == "nominal"]
+    disturbed = [x for x in rows if x[key] == value and x["group"] == "disturbed"]
+    out[value] = {
       "trajectories": len(nominal),
       "upper_body_dtw": stat(x.get("upper_body_dtw", np.nan) for x in nominal),
       "gait_dtw": stat(x.get("gait_dtw", np.nan) for x in nominal),

@@ -12,8 +12,9 @@ scenarios and fewer trajectories. An entry holds:
 - fall_rate (%): disturbed trajectories; nominal_fall_rate: nominal ones;
 - t_vel (s), post_disturbance_velocity_error: disturbance events, with the
   counts of events reached, recovered, censored and fell;
-- per_scenario, per_disturbance, envelope (survival % over direction x
-  impulse) and every trajectory's row;
+- per_scenario, per_clip (the same figures per source clip, where a tracking
+  policy meets the velocity policies on the same windows), per_disturbance,
+  envelope (survival % over direction x impulse) and every trajectory's row;
 - task, clip (the tracked clip's stem, null for a velocity task) and policy.
 """
 
@@ -171,11 +172,11 @@ def write_report(metrics: dict, out: Path) -> list[Path]:
 
 
 def _breakdown(pol: dict, field: str, keys: list[str]):
-  """(key, policy, entry) of `field` ("per_scenario" / "per_disturbance"),
-  key by key, skipping policies that have no entry for a key."""
+  """(key, policy, entry) of `field` ("per_scenario", "per_clip",
+  "per_disturbance"), key by key, skipping policies that have no entry for a key."""
   for key in keys:
     for name, e in pol.items():
-      if x := e[field].get(key):
+      if x := e.get(field, {}).get(key):
         yield key, name, x
 
 
@@ -183,6 +184,17 @@ def _pm(s: dict | None, digits: int = 3) -> str:
   if not s or s.get("mean") is None:
     return "n/a"
   return f"{s['mean']:.{digits}f} ± {s['std']:.{digits}f}"
+
+
+def _group_rows(pol: dict, field: str) -> list[str]:
+  """Table rows of a "per_scenario" or "per_clip" breakdown, key by key."""
+  keys = sorted({k for e in pol.values() for k in e.get(field, {})})
+  return [
+    f"| {k} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
+    f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
+    f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
+    for k, name, x in _breakdown(pol, field, keys)
+  ]
 
 
 def markdown(metrics: dict, figures: Sequence[str]) -> str:
@@ -219,13 +231,17 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| nominal falls (%) | disturbed falls (%) |",
     "| --- | --- | --- | --- | --- | --- | --- | --- |",
   ]
-  scenarios = sorted({s for e in pol.values() for s in e["per_scenario"]})
-  for s, name, x in _breakdown(pol, "per_scenario", scenarios):
-    lines.append(
-      f"| {s} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
-      f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
-      f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
-    )
+  lines += _group_rows(pol, "per_scenario")
+  if any(e.get("per_clip") for e in pol.values()):
+    lines += [
+      "",
+      "## Per clip (nominal; fall rate also disturbed)",
+      "",
+      "| clip | policy | n | upper-body DTW | gait DTW | velocity RMSE (m/s) "
+      "| nominal falls (%) | disturbed falls (%) |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- |",
+      *_group_rows(pol, "per_clip"),
+    ]
   lines += [
     "",
     "## Per disturbance",
