@@ -8,7 +8,8 @@ dropped, so every style term runs at full weight as in most of training (a
 zero-weight term is skipped: with the curriculum, the first iterations would
 time PSM without its rewards); `--style-curriculum` keeps it.
 `--predictor-dtype float16` runs PSM's predictor in half precision
-(`StyleStateCfg.predictor_dtype`).
+(`StyleStateCfg.predictor_dtype`), `--compile` its per-step feature code
+through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up).
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
@@ -33,13 +34,19 @@ from psm_step_ops import (
 
 
 def build(
-  task: str, num_envs: int, device: str, log_dir: str, curriculum: bool, dtype: str
+  task: str,
+  num_envs: int,
+  device: str,
+  log_dir: str,
+  curriculum: bool,
+  dtype: str,
+  compile_features: bool,
 ):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
 
-  env_cfg = benchmark_env_cfg(task, num_envs, dtype, curriculum)
+  env_cfg = benchmark_env_cfg(task, num_envs, dtype, curriculum, compile_features)
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
   runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)
@@ -66,6 +73,7 @@ def main() -> None:
         f"{tmp}/{k}",
         args.style_curriculum,
         args.predictor_dtype,
+        args.compile,
       )
       for k, t in TASKS.items()
     }
@@ -84,7 +92,8 @@ def main() -> None:
   style = "curriculum (weights 0 at first)" if args.style_curriculum else "full weights"
   print(
     f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
-    f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}"
+    f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}, "
+    f"compiled features: {args.compile}"
   )
   for k, v in med.items():
     print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")

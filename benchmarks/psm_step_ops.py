@@ -88,12 +88,17 @@ def _labelled(fn: Callable, label: str) -> Callable:
 
 
 def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
-  """Adds the device benchmarks' --num-envs, --device and --predictor-dtype,
-  parses, and hides CUDA for a CPU run (before torch or Warp starts)."""
+  """Adds the device benchmarks' --num-envs, --device, --predictor-dtype and
+  --compile, parses, and hides CUDA for a CPU run (before torch or Warp starts)."""
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--device", default="cuda")
   ap.add_argument(
     "--predictor-dtype", choices=("float32", "float16"), default="float32"
+  )
+  ap.add_argument(
+    "--compile",
+    action="store_true",
+    help="PSM's per-step feature code through torch.compile (StyleStateCfg.compile)",
   )
   args = ap.parse_args()
   if args.device == "cpu":
@@ -116,7 +121,11 @@ def device_name(device: str) -> str:
 
 
 def benchmark_env_cfg(
-  task: str, num_envs: int, predictor_dtype: str = "float32", curriculum: bool = False
+  task: str,
+  num_envs: int,
+  predictor_dtype: str = "float32",
+  curriculum: bool = False,
+  compile_features: bool = False,
 ):
   """The task's env config at `num_envs`; without `curriculum` PSM's style
   curriculum is dropped, so every style term runs at full weight (mjlab skips
@@ -129,6 +138,7 @@ def benchmark_env_cfg(
     cfg.curriculum.pop("style", None)
   if "psm" in cfg.commands:
     cfg.commands["psm"].predictor_dtype = predictor_dtype
+    cfg.commands["psm"].compile = compile_features
   return cfg
 
 
@@ -138,14 +148,16 @@ def build(
   device: str = "cpu",
   wrap: Callable[[Callable, str], Callable] = _labelled,
   predictor_dtype: str = "float32",
+  compile_features: bool = False,
 ):
   """The task's env with its style curriculum dropped and each part of PARTS
   wrapped by `wrap(fn, label)`."""
   from mjlab.envs import ManagerBasedRlEnv
 
-  env = ManagerBasedRlEnv(
-    benchmark_env_cfg(task, num_envs, predictor_dtype), device=device
+  cfg = benchmark_env_cfg(
+    task, num_envs, predictor_dtype, compile_features=compile_features
   )
+  env = ManagerBasedRlEnv(cfg, device=device)
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")

@@ -10,6 +10,7 @@ Zero actions, style curriculum dropped (every style term runs). Figures only.
 
     python benchmarks/psm_step_time.py --num-envs 4096 --device cuda
     python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --predictor-dtype float16
+    python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --compile
 """
 
 from __future__ import annotations
@@ -86,14 +87,17 @@ def main() -> None:
   rows: dict[str, dict[str, float]] = {}
   for key, task in TASKS.items():
     timer = PartTimer(args.device)
-    env = build(task, args.num_envs, args.device, timer.wrap, args.predictor_dtype)
+    env = build(
+      task, args.num_envs, args.device, timer.wrap, args.predictor_dtype, args.compile
+    )
     free = step_times(env, args.steps, args.warmup, timer)
     env.close()
     rows[key] = {k: 1e3 * v / args.steps for k, v in timer.seconds.items()}
     rows[key]["unsynchronised env step"] = 1e3 * free
   print(
     f"ms per env step ({device_name(args.device)}, {args.num_envs} envs, {args.steps} steps, "
-    f"predictor {args.predictor_dtype}); parts synchronised, see the docstring"
+    f"predictor {args.predictor_dtype}, compiled features: {args.compile}); "
+    "parts synchronised, see the docstring"
   )
   print(f"{'part':<26}{'vanilla':>10}{'psm':>10}{'psm - vanilla':>15}")
   for label in ["unsynchronised env step", *filter(None, PARTS.values())]:

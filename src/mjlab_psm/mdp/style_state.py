@@ -15,6 +15,7 @@ the same feature code used on clips, integrates the velocity command into the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Literal
 
 import torch
@@ -53,6 +54,10 @@ class StyleStateCfg(CommandTermCfg):
   (H100, 4096 envs: 0.31 vs 1.59 ms per call) at ~1e-3 rad forecast error;
   state, rewards and the finiteness checks stay float32."""
   contact: ContactRule = field(default_factory=ContactRule)
+  compile: bool = False
+  """Run the per-step feature code through `torch.compile` (fused kernels:
+  the GPU step is launch-bound). The first steps compile it; results agree
+  with eager ones to float rounding. The predictor call is not compiled."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -114,6 +119,12 @@ class StyleState(CommandTerm):
     self._error = (torch.zeros(n, n_tgt, device=dev), unset, unset)
     self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
     self._err_steps = torch.zeros(n, device=dev)
+    self._advance_eager = partial(advance, self.layout, cfg.contact)
+    measure = partial(measure_now, self.layout, cfg.contact)
+    if cfg.compile:
+      self._advance, self._measure = map(torch.compile, (self._advance_eager, measure))
+    else:
+      self._advance, self._measure = self._advance_eager, measure
 
   @property
   def command(self) -> torch.Tensor:
@@ -126,7 +137,8 @@ class StyleState(CommandTerm):
     Reward terms run before the state advances, so they measure the present
     from the current pose plus the stored contact window.
     """
-    return self._measure_now(..., self._kinematics(...))[0]
+    k = self._kinematics(...)
+    return self._measure(k, self.contacts, self.prev_foot_pos, self.steps)[0]
 
   def style_error(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """`measure()` against the style target, once per env step for all gait rewards.
@@ -187,43 +199,27 @@ class StyleState(CommandTerm):
       "foot_quat_w": foot_quat,
     }
 
-  def _measure_now(self, ids, k: dict[str, torch.Tensor]):
-    """(target vector, contact window ending now) of the current pose `k`."""
-    contact = self._contact(ids, k["foot_pos_w"])
-    window = torch.cat([self.contacts[ids][:, 1:], contact[:, None]], dim=1)
-    return target_step(self.layout, **k, duty=self._duty(ids, window)), window
-
-  def _contact(self, ids, foot_pos_w: torch.Tensor) -> torch.Tensor:
-    prev = torch.where(
-      (self.steps[ids] == 0)[:, None, None], foot_pos_w, self.prev_foot_pos[ids]
-    )
-    return foot_contact(torch.stack([prev, foot_pos_w], dim=1), FPS, self.cfg.contact)[
-      :, -1
-    ]
-
-  def _duty(self, ids, window: torch.Tensor) -> torch.Tensor:
-    """Double-support share of the recorded part of a window ending now."""
-    double = (window[..., 0] & window[..., 1]).float().sum(-1)
-    return double / torch.clamp(self.steps[ids] + 1, max=window.shape[1])
-
   def _update_command(self, env_ids: torch.Tensor | None) -> None:
     # `x[...]` is one alias op where `x[:]` takes a slice and a stride op.
     ids = ... if env_ids is None else env_ids
     k = self._kinematics(ids)
     d = self.robot.data
-    twist = yaw_frame_twist(
-      k["root_quat"], d.root_link_lin_vel_w[ids], d.root_link_ang_vel_w[ids]
+    cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)
+    # The per-step call (all envs) may run compiled; a scoped one runs eagerly.
+    step = self._advance if env_ids is None else self._advance_eager
+    self.history[ids], self.measured[ids], self.contacts[ids], self.cues[ids] = step(
+      k,
+      d.root_link_lin_vel_w[ids],
+      d.root_link_ang_vel_w[ids],
+      cmd[ids, :3],
+      self.history[ids],
+      self.contacts[ids],
+      self.prev_foot_pos[ids],
+      self.steps[ids],
     )
-    step = history_step(
-      self.layout, k["joint_pos"], k["root_pos"], k["root_quat"], k["foot_pos_w"], twist
-    )
-    self.history[ids] = torch.cat([self.history[ids][:, 1:], step[:, None]], dim=1)
-    self.measured[ids], self.contacts[ids] = self._measure_now(ids, k)
     self.prev_foot_pos[ids] = k["foot_pos_w"]
     self.steps[ids] += 1
     self._accumulate_errors(ids)
-    cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)[ids, :3]
-    self.cues[ids] = command_cues(constant_twist(cmd), 1.0 / FPS)
     self._predict(ids)
 
   def _accumulate_errors(self, ids) -> None:
@@ -259,6 +255,56 @@ class StyleState(CommandTerm):
     self.steps[env_ids] = 0
     self.forecast[env_ids] = 0.0
     self.forecast_valid[env_ids] = False
+
+
+def measure_now(
+  layout: FeatureLayout,
+  rule: ContactRule,
+  k: dict[str, torch.Tensor],
+  contacts: torch.Tensor,
+  prev_foot_pos: torch.Tensor,
+  steps: torch.Tensor,
+) -> tuple[torch.Tensor, torch.Tensor]:
+  """(target vector, contact window ending now) of the pose `k` (`_kinematics`).
+
+  `contacts`, `prev_foot_pos` and `steps` are the state before this step; at
+  a sequence's first step (steps 0) the foot counts as not moving.
+  """
+  foot = k["foot_pos_w"]
+  prev = torch.where((steps == 0)[:, None, None], foot, prev_foot_pos)
+  contact = foot_contact(torch.stack([prev, foot], dim=1), FPS, rule)[:, -1]
+  window = torch.cat([contacts[:, 1:], contact[:, None]], dim=1)
+  # Double-support share of the recorded part of the window.
+  double = (window[..., 0] & window[..., 1]).float().sum(-1)
+  duty = double / torch.clamp(steps + 1, max=window.shape[1])
+  return target_step(layout, **k, duty=duty), window
+
+
+def advance(
+  layout: FeatureLayout,
+  rule: ContactRule,
+  k: dict[str, torch.Tensor],
+  lin_vel_w: torch.Tensor,
+  ang_vel_w: torch.Tensor,
+  cmd: torch.Tensor,
+  history: torch.Tensor,
+  contacts: torch.Tensor,
+  prev_foot_pos: torch.Tensor,
+  steps: torch.Tensor,
+) -> tuple[torch.Tensor, ...]:
+  """One control step of the buffers: (history, measured, contacts, cues).
+
+  A pure function of the pose `k`, the root velocity, the twist command
+  (N, 3) and the state before the step, so that it may be compiled.
+  """
+  twist = yaw_frame_twist(k["root_quat"], lin_vel_w, ang_vel_w)
+  step = history_step(
+    layout, k["joint_pos"], k["root_pos"], k["root_quat"], k["foot_pos_w"], twist
+  )
+  history = torch.cat([history[:, 1:], step[:, None]], dim=1)
+  measured, window = measure_now(layout, rule, k, contacts, prev_foot_pos, steps)
+  cues = command_cues(constant_twist(cmd), 1.0 / FPS)
+  return history, measured, window, cues
 
 
 def index_or_slice(ids: list[int], device: str) -> slice | torch.Tensor:

@@ -1,0 +1,58 @@
+"""`StyleStateCfg.compile`: the compiled per-step code agrees with the eager one.
+
+A compiled G1-Velocity-PSM env takes random actions in 0.7 s episodes (time-outs
+auto-reset it after a paid style reward); each call of its compiled step and measurement is repeated by the
+eager function on the same inputs, and the outputs must agree to float
+rounding, step after step, resets included.
+"""
+
+from functools import partial
+
+import torch
+
+from mjlab_psm.mdp.style_state import measure_now
+
+STEPS = 50
+
+
+def _checked(compiled, eager, calls: list):
+  """`compiled`, with each call's outputs recorded beside `eager`'s."""
+
+  def run(*args):
+    out = compiled(*args)
+    calls.append((out, eager(*args)))
+    return out
+
+  return run
+
+
+def test_compiled_update_matches_eager(make_env):
+  def edit(cfg):
+    cfg.commands["psm"].compile = True
+    cfg.curriculum.pop("style", None)  # every style reward runs
+    cfg.episode_length_s = 0.7  # 35 steps: 25 of history, then paid rewards
+
+  env = make_env("G1-Velocity-PSM", num_envs=3, edit=edit)
+  state = env.command_manager.get_term("psm")
+  assert state._advance is not state._advance_eager
+  steps, measures = [], []
+  state._advance = _checked(state._advance, state._advance_eager, steps)
+  eager_measure = partial(measure_now, state.layout, state.cfg.contact)
+  state._measure = _checked(state._measure, eager_measure, measures)
+  gen = torch.Generator().manual_seed(0)
+  resets = paid = 0
+  with torch.inference_mode():  # as in rsl-rl's rollouts
+    for _ in range(STEPS):
+      action = torch.rand(3, env.action_manager.total_action_dim, generator=gen)
+      _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
+      resets += int(terminated.sum() + truncated.sum())
+      paid += int(state.forecast_valid.sum())
+  assert len(steps) == STEPS and len(measures) == STEPS  # once per step each
+  for out, ref in steps + measures:
+    for a, b in zip(out, ref, strict=True):
+      if a.dtype == torch.bool:
+        assert torch.equal(a, b)
+      else:
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+  assert resets > 0, "no env reset: the reset path was not exercised"
+  assert paid > 0, "no forecast was valid: the style rewards were not paid"
