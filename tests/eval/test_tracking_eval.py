@@ -238,4 +238,5 @@ def test_report_with_tracking_and_velocity_policies(schedules, tmp_path):
   assert f"| track | {TASK}@walk |" in md and "| vel | G1-Velocity-Vanilla |" in md
   assert "Tracking policies (TASK@CLIP) follow their clip" in md
   assert "## Per clip" in md and md.count("| walk | ") == 2
+  assert tmp_path / "per_clip.png" in paths
   assert all(p.exists() for p in paths)

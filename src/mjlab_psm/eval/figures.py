@@ -2,6 +2,9 @@
 
 - style_velocity.png: upper-body and gait DTW per clip scenario (log scale)
   above the velocity RMSE per scenario;
+- per_clip.png: the same style and velocity figures and the disturbed fall
+  rate per source clip, where a tracking policy (its clip only) meets the
+  velocity policies on the same windows;
 - disturbances.png: fall rate and T_vel per disturbance type;
 - push_envelope.png: survival over push direction x impulse, one panel per
   policy on one colour scale (a tracking policy's pushes land along its clip).
@@ -25,6 +28,8 @@ COLORS = plt.get_cmap("tab10").colors
 def write_figures(policies: dict[str, dict], out: Path) -> list[Path]:
   """Write the PNGs into `out`; returns their paths (the envelope only if run)."""
   paths = [_style_velocity(policies, out / "style_velocity.png")]
+  if any(p.get("per_clip") for p in policies.values()):
+    paths.append(_per_clip(policies, out / "per_clip.png"))
   paths.append(_disturbances(policies, out / "disturbances.png"))
   if all(p["envelope"] is not None for p in policies.values()):
     paths.append(_envelope(policies, out / "push_envelope.png"))
@@ -118,6 +123,35 @@ def _style_velocity(policies: dict[str, dict], path: Path) -> Path:
   )
   axes[0].legend(loc="upper right", fontsize=8)
   fig.tight_layout()
+  fig.savefig(path, dpi=120)
+  plt.close(fig)
+  return path
+
+
+def _per_clip(policies: dict[str, dict], path: Path) -> Path:
+  clips = sorted({c for p in policies.values() for c in p.get("per_clip", {})})
+  panels = (
+    ("upper_body_dtw", "upper-body DTW (log)", True),
+    ("gait_dtw", "gait DTW (log)", True),
+    ("velocity_rmse", "velocity RMSE (m/s)", False),
+    ("fall_rate", "disturbed falls (%)", False),
+  )
+  width = max(3.2, 0.9 * len(clips) + 1.6)
+  fig, axes = plt.subplots(1, len(panels), figsize=(width * len(panels), 3.6))
+  for ax, (key, label, log) in zip(axes, panels, strict=True):
+    _bars(
+      ax,
+      clips,
+      policies,
+      lambda e, g, key=key: e.get("per_clip", {}).get(g, {}).get(key),
+      log=log,
+      value_fmt="{:.2g}" if key == "fall_rate" else None,  # a 0 reads as 0
+    )
+    ax.set_title(label, fontsize=9)
+  handles, labels = axes[0].get_legend_handles_labels()
+  fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
+  fig.suptitle("Per source clip: nominal rollouts (falls: disturbed)", fontsize=10)
+  fig.tight_layout(rect=(0, 0.08, 1, 1))
   fig.savefig(path, dpi=120)
   plt.close(fig)
   return path
