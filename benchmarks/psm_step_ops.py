@@ -9,9 +9,9 @@ Per env step it prints two counts per part: every aten op, nested ones
 included (an op called inside another counts too), and the innermost compute
 ops (non-view, non-allocation aten ops with no such op inside them): about one
 kernel launch each on a GPU. Parts: the whole env step, the StyleState update,
-its predictor call, one descriptor measurement (`StyleState.measure`, the
-present's target vector from simulator state, as the gait rewards take it once
-per step) and the reward manager (all terms). Figures only.
+its predictor call, the gait match (`StyleState._match`: the present's
+descriptors measured from simulator state and all gait kernels, once per step
+for all gait rewards) and the reward manager (all terms). Figures only.
 
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_step_ops.py --num-envs 16
 """
@@ -29,7 +29,7 @@ PARTS = {
   "StyleState update": "ops/style_update",
   "  predictor call": "ops/predictor",
   "  non-predictor": None,
-  "descriptor measurement": "ops/measure",
+  "gait match": "ops/match",
   "reward terms": "ops/rewards",
 }
 NO_KERNEL = {
@@ -162,7 +162,7 @@ def build(
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")
     state._update_command = wrap(state._update_command, PARTS["StyleState update"])
-    state.measure = wrap(state.measure, PARTS["descriptor measurement"])
+    state._match = wrap(state._match, PARTS["gait match"])
     state.predictor = wrap(state.predictor, PARTS["  predictor call"])
   return env
 
@@ -259,7 +259,7 @@ def main() -> None:
   for name, label in PARTS.items():
     key = label or "non-predictor"
     div = {k: n for k in TASKS}
-    if label == PARTS["descriptor measurement"]:
+    if label == PARTS["gait match"]:
       div = {k: max(calls[k][label], 1) for k in TASKS}
     v = [x / div["vanilla"] for x in per_step["vanilla"][key]]
     p = [x / div["psm"] for x in per_step["psm"][key]]
@@ -267,8 +267,8 @@ def main() -> None:
       f"{a / b:>8.3f}" if b else f"{'-':>8}" for a, b in zip(p, v, strict=True)
     )
     print(f"{name:<25}{v[0]:>8.0f}{v[1]:>8.0f}{p[0]:>8.0f}{p[1]:>8.0f}{ratio}")
-  m = calls["psm"][PARTS["descriptor measurement"]] / n
-  print(f"descriptor measurement row: per call, {m:g} call(s) per PSM env step")
+  m = calls["psm"][PARTS["gait match"]] / n
+  print(f"gait match row: per call, {m:g} call(s) per PSM env step")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,7 @@
 
 `psm_overhead.py` gives the PSM/Vanilla iteration-time ratio; this says where
 PSM's extra time goes, with the parts of `psm_step_ops.py` (StyleState
-update, its predictor call, one descriptor measurement, the reward terms).
+update, its predictor call, the gait match, the reward terms).
 Each part is timed between two device synchronisations, which removes the
 overlap of the GPU's queue with Python: the parts show where time is spent,
 and the unsynchronised env step (timed separately, first) is the true total.

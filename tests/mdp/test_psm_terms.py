@@ -162,3 +162,20 @@ def test_half_precision_predictor_stays_close_to_float32(make_env):
     reference = exact(state.history, state.cues)
   diff = (state.forecast - reference).abs().max().item()
   assert 0 < diff < 0.02, f"float16 forecast differs by {diff}"
+
+
+def test_two_widths_for_one_gait_descriptor_are_refused(make_env):
+  """All gait kernels are computed together with one width per descriptor, so
+  a second term for a descriptor must agree with the first or fail to build."""
+  from copy import deepcopy
+
+  def add_second_step_length(cfg, sigma):
+    term = deepcopy(cfg.rewards["style_step_length"])
+    term.params["sigma"] = sigma
+    cfg.rewards["style_step_length_again"] = term
+
+  first = make_env("G1-Velocity-PSM").reward_manager.get_term_cfg("style_step_length")
+  same = first.params["sigma"]
+  make_env("G1-Velocity-PSM", edit=lambda cfg: add_second_step_length(cfg, same))
+  with pytest.raises(ValueError, match="two style_gait terms for step_length"):
+    make_env("G1-Velocity-PSM", edit=lambda cfg: add_second_step_length(cfg, 2 * same))

@@ -1,7 +1,8 @@
 """`StyleStateCfg.compile`: the compiled per-step code agrees with the eager one.
 
 A compiled G1-Velocity-PSM env takes random actions in 0.7 s episodes (time-outs
-auto-reset it after a paid style reward); each call of its compiled step and measurement is repeated by the
+auto-reset it after a paid style reward); each call of its compiled step and
+gait match (measurement and kernels, as the rewards take it) is repeated by the
 eager function on the same inputs, and the outputs must agree to float
 rounding, step after step, resets included.
 """
@@ -10,7 +11,7 @@ from functools import partial
 
 import torch
 
-from mjlab_psm.mdp.style_state import measure_now
+from mjlab_psm.mdp.style_state import match_now
 
 STEPS = 50
 
@@ -35,10 +36,10 @@ def test_compiled_update_matches_eager(make_env):
   env = make_env("G1-Velocity-PSM", num_envs=3, edit=edit)
   state = env.command_manager.get_term("psm")
   assert state._advance is not state._advance_eager
-  steps, measures = [], []
+  steps, matches = [], []
   state._advance = _checked(state._advance, state._advance_eager, steps)
-  eager_measure = partial(measure_now, state.layout, state.cfg.contact)
-  state._measure = _checked(state._measure, eager_measure, measures)
+  eager_match = partial(match_now, state.layout, state.cfg.contact)
+  state._match = _checked(state._match, eager_match, matches)
   gen = torch.Generator().manual_seed(0)
   resets = paid = 0
   with torch.inference_mode():  # as in rsl-rl's rollouts
@@ -47,8 +48,8 @@ def test_compiled_update_matches_eager(make_env):
       _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
       resets += int(terminated.sum() + truncated.sum())
       paid += int(state.forecast_valid.sum())
-  assert len(steps) == STEPS and len(measures) == STEPS  # once per step each
-  for out, ref in steps + measures:
+  assert len(steps) == STEPS and len(matches) == STEPS  # once per step each
+  for out, ref in steps + matches:
     for a, b in zip(out, ref, strict=True):
       if a.dtype == torch.bool:
         assert torch.equal(a, b)

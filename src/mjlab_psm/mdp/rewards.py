@@ -63,8 +63,9 @@ class style_upper_body:
 class style_gait:
   """r_gait,i = exp(-(b_i - bhat_i)^2 / sigma_i^2) for one gait descriptor.
 
-  b_i is measured from the simulator by the feature code used on clips, once
-  per step for all gait rewards (`StyleState.style_error`), and so is the mask.
+  b_i is measured from the simulator by the feature code used on clips, and
+  all gait kernels are computed together once per step
+  (`StyleState.gait_rewards`): `sigma` is read when the term is built.
   """
 
   def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
@@ -77,13 +78,17 @@ class style_gait:
     state = env.command_manager.get_term(cfg.params["command_name"])
     assert isinstance(state, StyleState), "command_name must name a StyleState term"
     self.column = state.layout.num_upper + GAIT_NAMES.index(descriptor)
+    known = float(state.gait_sigma[self.column])
+    if math.isfinite(known) and known != torch.tensor(sigma).float().item():
+      raise ValueError(
+        f"two style_gait terms for {descriptor} with sigma {known} and {sigma}: "
+        "one StyleState keeps one kernel width per descriptor"
+      )
+    state.gait_sigma[self.column] = sigma
 
   def __call__(
     self, env: ManagerBasedRlEnv, command_name: str, descriptor: str, sigma: float
   ) -> torch.Tensor:
-    del descriptor
+    del descriptor, sigma
     state: StyleState = env.command_manager.get_term(command_name)
-    err, nan, payable = state.style_error()
-    i = self.column
-    state.nonfinite_rewards += nan[:, i].sum()
-    return torch.where(payable[:, i], torch.exp(-(err[:, i] / sigma).square()), 0.0)
+    return state.gait_rewards()[:, self.column]

@@ -114,17 +114,20 @@ class StyleState(CommandTerm):
     """Forecasts discarded because the predictor's input or output was NaN/inf."""
     self.nonfinite_rewards = torch.zeros((), dtype=torch.long, device=dev)
     """Style rewards zeroed because they were NaN/inf (counted by the rewards)."""
-    self._error_at = -1
-    unset = torch.zeros(n, n_tgt, dtype=torch.bool, device=dev)
-    self._error = (torch.zeros(n, n_tgt, device=dev), unset, unset)
+    self._rewards_at = -1
+    self._gait_rewards = torch.zeros(n, n_tgt, device=dev)
+    self.gait_sigma = torch.full((n_tgt,), torch.inf, device=dev)
+    """Kernel width per target column, set by the `style_gait` terms (inf: none)."""
     self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
     self._err_steps = torch.zeros(n, device=dev)
-    self._advance_eager = partial(advance, self.layout, cfg.contact)
-    measure = partial(measure_now, self.layout, cfg.contact)
-    if cfg.compile:
-      self._advance, self._measure = map(torch.compile, (self._advance_eager, measure))
-    else:
-      self._advance, self._measure = self._advance_eager, measure
+    fns = [
+      partial(f, self.layout, cfg.contact) for f in (advance, measure_now, match_now)
+    ]
+    self._advance_eager = fns[0]
+    """A reset's update (some envs) runs eagerly: no recompiling per batch size."""
+    self._advance, self._measure, self._match = (
+      map(torch.compile, fns) if cfg.compile else fns
+    )
 
   @property
   def command(self) -> torch.Tensor:
@@ -140,18 +143,28 @@ class StyleState(CommandTerm):
     k = self._kinematics(...)
     return self._measure(k, self.contacts, self.prev_foot_pos, self.steps)[0]
 
-  def style_error(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """`measure()` against the style target, once per env step for all gait rewards.
+  def gait_rewards(self) -> torch.Tensor:
+    """(N, 25) exp(-((b - bhat) / sigma)^2) of the present against the style
+    target, for every column a `style_gait` term registered a sigma for.
 
-    Returns (N, 25) each: the error, where it is NaN, and where a reward may be
-    paid (a valid forecast and an error that is not NaN).
+    Computed once per env step for all gait rewards (the GPU step is
+    launch-bound: one measurement, one kernel, one mask), zero where no
+    forecast is valid or the error is NaN; those NaN are counted here.
     """
-    if self._error_at != self._env.common_step_counter:
-      err = self.measure() - self.command
-      nan = torch.isnan(err)
-      self._error = (err, nan, self.forecast_valid[:, None] & ~nan)
-      self._error_at = self._env.common_step_counter
-    return self._error
+    if self._rewards_at != self._env.common_step_counter:
+      k = self._kinematics(...)
+      self._gait_rewards, nan_count = self._match(
+        k,
+        self.contacts,
+        self.prev_foot_pos,
+        self.steps,
+        self.command,
+        self.forecast_valid,
+        self.gait_sigma,
+      )
+      self.nonfinite_rewards += nan_count
+      self._rewards_at = self._env.common_step_counter
+    return self._gait_rewards
 
   def reset(self, env_ids: torch.Tensor | slice | None) -> dict[str, float]:
     extras = super().reset(env_ids)
@@ -278,6 +291,30 @@ def measure_now(
   double = (window[..., 0] & window[..., 1]).float().sum(-1)
   duty = double / torch.clamp(steps + 1, max=window.shape[1])
   return target_step(layout, **k, duty=duty), window
+
+
+def match_now(
+  layout: FeatureLayout,
+  rule: ContactRule,
+  k: dict[str, torch.Tensor],
+  contacts: torch.Tensor,
+  prev_foot_pos: torch.Tensor,
+  steps: torch.Tensor,
+  target: torch.Tensor,
+  valid: torch.Tensor,
+  sigma: torch.Tensor,
+) -> tuple[torch.Tensor, torch.Tensor]:
+  """(gait kernels (N, 25), NaN count) of the pose `k` against `target`.
+
+  `measure_now` of the pose, then exp(-((b - target) / sigma)^2) per column,
+  zero where `valid` (N,) is False or the error is NaN; the count covers the
+  columns with a finite sigma (those a reward reads).
+  """
+  err = measure_now(layout, rule, k, contacts, prev_foot_pos, steps)[0] - target
+  nan = torch.isnan(err)
+  kernel = torch.exp(-(err / sigma).square())
+  rewards = torch.where(valid[:, None] & ~nan, kernel, 0.0)
+  return rewards, (nan & torch.isfinite(sigma)).sum()
 
 
 def advance(
