@@ -71,6 +71,11 @@ NO_KERNEL = {
 }
 
 
+HOST_SYNC = {"aten::nonzero", "aten::_local_scalar_dense"}
+"""Ops that wait for the device on a GPU: boolean indexing, `.item()`, `len()` of
+a nonzero, `.tolist()`; each drains the queue the launch-bound step relies on."""
+
+
 def _scalar_conversion(ev) -> bool:
   """A Python number wrapped for a CPU op: on a GPU it is an argument, no kernel."""
   shapes = ev.input_shapes
@@ -210,6 +215,8 @@ def count_ops(env, steps: int, warmup: int) -> tuple[dict[str, Counter], Counter
       if ev.name in labels:
         calls[ev.name] += 1
       continue
+    if ev.name in HOST_SYNC:
+      calls["host syncs"] += 1
     compute = kernel[ev.id]
     seen = set()
     parent = ev.cpu_parent
@@ -269,6 +276,11 @@ def main() -> None:
     print(f"{name:<25}{v[0]:>8.0f}{v[1]:>8.0f}{p[0]:>8.0f}{p[1]:>8.0f}{ratio}")
   m = calls["psm"][PARTS["gait match"]] / n
   print(f"gait match row: per call, {m:g} call(s) per PSM env step")
+  syncs = {k: calls[k]["host syncs"] / n for k in TASKS}
+  print(
+    f"host syncs per env step (nonzero, item, tolist): vanilla {syncs['vanilla']:g}, "
+    f"psm {syncs['psm']:g}"
+  )
 
 
 if __name__ == "__main__":

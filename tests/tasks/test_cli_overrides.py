@@ -15,6 +15,8 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
       "--env.rewards.style_step_length.params.sigma", "0.2",
       "--env.curriculum.style.params.upper_iters", "(100, 200)",
       "--env.commands.psm.predictor-path", "my_predictor.pt",
+      "--env.commands.psm.compile", "True",
+      "--env.commands.psm.predictor-dtype", "float16",
     ],
   )  # fmt: skip
   env = args.env
@@ -22,3 +24,5 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
   assert env.rewards["style_step_length"].params["sigma"] == 0.2
   assert tuple(env.curriculum["style"].params["upper_iters"]) == (100, 200)
   assert env.commands["psm"].predictor_path == "my_predictor.pt"
+  assert env.commands["psm"].compile is True
+  assert env.commands["psm"].predictor_dtype == "float16"
