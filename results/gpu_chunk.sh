@@ -6,7 +6,8 @@
 #
 #   RUNS="vanilla psm tracking_walk1_subject2" bash results/gpu_chunk.sh SECONDS IN_DIR
 #
-# Runs: `vanilla`, `psm`, and `tracking_<clip>` (G1-Tracking on IN_DIR/<clip>.csv).
+# Runs: `vanilla`, `psm`, `tracking_<clip>` (G1-Tracking on IN_DIR/<clip>.csv)
+# and `fullbody_<clip>` (G1-Tracking-FullBody on it).
 # IN_DIR holds `<run>.pt` from the previous chunk's $OUT (none on the first)
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
@@ -86,12 +87,14 @@ for name in $run_names; do
       fork_psm_when_ready &
     fi
     ;;
-  tracking_*)
-    clip="$in/${name#tracking_}.csv"
+  tracking_* | fullbody_*)
+    clip="$in/${name#*_}.csv"
+    task=G1-Tracking
+    [ "${name%%_*}" = fullbody ] && task=G1-Tracking-FullBody
     [ -f "$clip" ] || { echo "== $name: no clip $clip" && continue; }
-    launch "$name" G1-Tracking $(resume "$name") --motion-file "$clip"
+    launch "$name" $task $(resume "$name") --motion-file "$clip"
     ;;
-  *) echo "== unknown run $name (vanilla, psm, tracking_<clip>)" ;;
+  *) echo "== unknown run $name (vanilla, psm, tracking_<clip>, fullbody_<clip>)" ;;
   esac
 done
 wait

@@ -34,7 +34,10 @@ def test_tasks_register_whatever_is_imported_first(module):
   )
   assert out.returncode == 0, out.stderr[-2000:]
   assert "Failed to load task package" not in out.stderr, out.stderr[-2000:]
-  assert "['G1-Tracking', 'G1-Velocity-PSM', 'G1-Velocity-Vanilla']" in out.stdout
+  tasks = (
+    "['G1-Tracking', 'G1-Tracking-FullBody', 'G1-Velocity-PSM', 'G1-Velocity-Vanilla']"
+  )
+  assert tasks in out.stdout
 
 
 def test_predictor_imports_no_mjlab():

@@ -22,6 +22,7 @@ from mjlab.envs import ManagerBasedRlEnv
 from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
 from mjlab.tasks.tracking.config.g1.env_cfgs import unitree_g1_flat_tracking_env_cfg
 from mjlab.tasks.tracking.mdp import MotionCommand
+from mjlab.utils.lab_api.math import quat_from_euler_xyz, quat_mul
 
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
@@ -29,7 +30,7 @@ from mjlab_psm.mdp.tracking import tracking_npz
 from mjlab_psm.motion import kinematics_for, load_clip, write_bones_seed_csv
 from mjlab_psm.robots import G1
 from mjlab_psm.tasks.style import PsmStyleCfg
-from mjlab_psm.tasks.tracking import IMITATION, TrackingOnPolicyRunner
+from mjlab_psm.tasks.tracking import BODY_TERMS, IMITATION, TrackingOnPolicyRunner
 
 TASK = "G1-Tracking"
 SECONDS, FPS = 6.0, 30.0
@@ -65,10 +66,10 @@ def clip_csv(tmp_path_factory) -> Path:
 
 
 def tracking_env(
-  clip: Path, cache: Path, num_envs: int, play: bool = False
+  clip: Path, cache: Path, num_envs: int, play: bool = False, task: str = TASK
 ) -> ManagerBasedRlEnv:
-  """G1-Tracking on `clip` (converted into `cache`), on CPU, not yet reset."""
-  cfg = load_env_cfg(TASK, play=play)
+  """G1-Tracking (or `task`) on `clip` (converted into `cache`), on CPU, not yet reset."""
+  cfg = load_env_cfg(task, play=play)
   cfg.scene.num_envs = num_envs
   cfg.commands["motion"].motion_file = str(clip)
   cfg.commands["motion"].cache_dir = str(cache)
@@ -321,3 +322,69 @@ def test_resets_stand_at_a_sampled_frame(env: ManagerBasedRlEnv) -> None:
   # The clip at that frame walks with another pose, which was not written.
   assert (motion.joint_pos - robot.data.joint_pos).abs().max() > 0.05
   assert motion.body_lin_vel_w[:, 0].norm(dim=-1).min() > 0.1
+
+
+FULL_BODY = "G1-Tracking-FullBody"
+
+
+def test_full_body_variant_adds_beyondmimic_body_terms() -> None:
+  train, play = load_env_cfg(FULL_BODY), load_env_cfg(FULL_BODY, play=True)
+  base, stock = load_env_cfg(TASK), unitree_g1_flat_tracking_env_cfg()
+  assert set(train.rewards) == set(base.rewards) | set(BODY_TERMS)
+  for name in BODY_TERMS:  # mjlab's terms, weights and stds
+    assert train.rewards[name] == stock.rewards[name]
+  assert "motion_global_root_pos" not in train.rewards  # needs a start on the clip
+  style = train.curriculum["style"].params
+  assert style["gait_terms"] == BODY_TERMS
+  assert style["gait_iters"] == PsmStyleCfg().gait_iters
+  assert style["gait_shaping_terms"] == ("foot_clearance", "foot_swing_height")
+  assert train.events == base.events and train.terminations == base.terminations
+  actor = list(train.observations["actor"].terms)
+  assert actor == [*base.observations["actor"].terms, "reference_lower_body"]
+  assert actor == list(play.observations["actor"].terms) and not play.curriculum
+  lower = train.observations["actor"].terms["reference_lower_body"]
+  assert len(lower.params["asset_cfg"].joint_names) == 12
+  assert load_runner_cls(FULL_BODY) is TrackingOnPolicyRunner
+  assert load_rl_cfg(FULL_BODY).experiment_name == "g1_tracking_full_body"
+
+
+def test_full_body_terms_track_the_legs_wherever_the_robot_stands(
+  clip_csv: Path, tmp_path: Path
+) -> None:
+  """On the clip's pose the body terms pay 1, moved and turned anywhere (they
+  compare anchor-relative poses: the standing reset keeps them meaningful);
+  bent knees cost them, not the upper-body imitation."""
+  env = tracking_env(clip_csv, tmp_path, 2, task=FULL_BODY)
+  try:
+    env.reset()
+    for _ in range(3):
+      obs, reward, *_ = env.step(torch.zeros(2, env.action_manager.total_action_dim))
+      assert torch.isfinite(obs["actor"]).all() and torch.isfinite(reward).all()
+    motion, robot = motion_of(env), env.scene["robot"]
+    assert motion.cfg.body_names[0] == "pelvis"
+    terms = {n: env.reward_manager.get_term_cfg(n) for n in (*BODY_TERMS, IMITATION)}
+    knees = G1.index(("left_knee_joint", "right_knee_joint"))
+
+    def rewards_at(shift: tuple[float, float], yaw: float, knee: float) -> dict:
+      turn = quat_from_euler_xyz(*torch.tensor([[0.0, 0.0, yaw]] * 2).T)
+      pos = motion.body_pos_w[:, 0] + torch.tensor([*shift, 0.0])
+      robot.write_root_link_pose_to_sim(
+        torch.cat([pos, quat_mul(turn, motion.body_quat_w[:, 0])], dim=-1)
+      )
+      q = motion.joint_pos.clone()
+      q[:, knees] += knee
+      robot.write_joint_state_to_sim(q, torch.zeros_like(q))
+      env.sim.forward()
+      motion.update_relative_body_poses()
+      return {n: t.func(env, **t.params) for n, t in terms.items()}
+
+    ones = torch.ones(env.num_envs)
+    for shift, yaw in (((0.0, 0.0), 0.0), ((0.7, -0.4), 1.2)):
+      for name, r in rewards_at(shift, yaw, 0.0).items():
+        torch.testing.assert_close(r, ones, atol=1e-4, rtol=0, msg=name)
+    bent = rewards_at((0.7, -0.4), 1.2, 0.4)
+    for name in BODY_TERMS:
+      assert torch.all(bent[name] < 0.99), name
+    torch.testing.assert_close(bent[IMITATION], ones, atol=1e-4, rtol=0)
+  finally:
+    env.close()

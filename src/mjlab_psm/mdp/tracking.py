@@ -6,7 +6,7 @@
   mjlab's `MotionLoader` reads only npz and plays one frame per control step.
 - `ClipTwistCommandCfg`: the velocity command read off the clip, so the
   velocity tasks' rewards and `command` observation work unchanged.
-- `motion_phase`, `reference_upper_body_pos`: what the actor sees of the clip.
+- `motion_phase`, `reference_joint_pos`: what the actor sees of the clip.
 - `imitation_upper_body`: PSM's r_up kernel against the clip's pose instead of
   the predictor's forecast.
 """
@@ -176,7 +176,7 @@ def motion_phase(env: ManagerBasedRlEnv, command_name: str) -> torch.Tensor:
   return (motion.time_steps.float() / motion.motion.time_step_total)[:, None]
 
 
-def reference_upper_body_pos(
+def reference_joint_pos(
   env: ManagerBasedRlEnv, command_name: str, asset_cfg: SceneEntityCfg
 ) -> torch.Tensor:
   """The clip's joint angles at the current frame minus the default pose (as

@@ -36,3 +36,11 @@ register_mjlab_task(
   rl_cfg=g1_ppo_runner_cfg("g1_tracking"),
   runner_cls=TrackingOnPolicyRunner,
 )
+
+register_mjlab_task(
+  task_id="G1-Tracking-FullBody",
+  env_cfg=g1_tracking_env_cfg(full_body=True),
+  play_env_cfg=g1_tracking_env_cfg(play=True, full_body=True),
+  rl_cfg=g1_ppo_runner_cfg("g1_tracking_full_body"),
+  runner_cls=TrackingOnPolicyRunner,
+)

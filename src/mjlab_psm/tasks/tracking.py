@@ -48,6 +48,19 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
   bundling the reference arrays behind a time-step input.
 As in mjlab, a clip that ends mid-episode is resampled (a new frame, the robot
 left where it is), and in play the clip loops.
+
+G1-Tracking-FullBody (`full_body=True`) adds what the upper-body baseline
+leaves free: mjlab's BeyondMimic body terms `motion_body_pos` and
+`motion_body_ori` (its weights and stds) over the motion command's 14 bodies,
+legs included, and the clip's leg pose beside the upper body's in the actor's
+input (`reference_lower_body`). They ramp in over PSM's `gait_iters` as PSM's
+gait rewards do, and fade the same gait-phase shaping: the legs follow the
+clip's timing where PSM's follow its gait descriptors. These terms compare
+body poses relative to the anchor (the clip's bodies moved onto the robot's
+torso position and heading), so they hold with the shared standing reset.
+Left out: BeyondMimic's global anchor terms (world position and orientation
+against the clip's, meaningful only for a robot started on the clip) and its
+world-frame body velocity terms (the robot's heading is not the clip's).
 """
 
 from __future__ import annotations
@@ -72,10 +85,14 @@ from mjlab_psm.mdp.tracking import (
   ClipTwistCommandCfg,
   imitation_upper_body,
   motion_phase,
-  reference_upper_body_pos,
+  reference_joint_pos,
 )
 from mjlab_psm.robots import G1
-from mjlab_psm.tasks.locomotion import UPPER_SHAPING_TERMS, g1_locomotion_env_cfg
+from mjlab_psm.tasks.locomotion import (
+  GAIT_SHAPING_TERMS,
+  UPPER_SHAPING_TERMS,
+  g1_locomotion_env_cfg,
+)
 from mjlab_psm.tasks.style import PsmStyleCfg
 
 MOTION = "motion"
@@ -84,6 +101,8 @@ TWIST = "twist"
 """Name the velocity tasks' rewards and `command` observation read."""
 IMITATION = "imitation_upper_body"
 TERMINATION = "termination"
+BODY_TERMS = ("motion_body_pos", "motion_body_ori")
+"""G1-Tracking-FullBody's BeyondMimic terms (anchor-relative body poses)."""
 
 
 def tracks_clip(env_cfg: ManagerBasedRlEnvCfg) -> bool:
@@ -101,11 +120,14 @@ def use_clip(env_cfg: ManagerBasedRlEnvCfg, task: str, clip: Path) -> None:
   env_cfg.commands[MOTION].motion_file = str(clip.resolve())
 
 
-def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
+def g1_tracking_env_cfg(
+  play: bool = False, full_body: bool = False
+) -> ManagerBasedRlEnvCfg:
   cfg = g1_locomotion_env_cfg(play=play)
   style = PsmStyleCfg()
 
-  stock = unitree_g1_flat_tracking_env_cfg(play=play).commands[MOTION]
+  stock_cfg = unitree_g1_flat_tracking_env_cfg(play=play)
+  stock = stock_cfg.commands[MOTION]
   motion = ClipMotionCommandCfg(
     **{f.name: getattr(stock, f.name) for f in fields(stock)}
   )
@@ -118,15 +140,21 @@ def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
   cfg.curriculum.pop("command_vel", None)
 
   upper = SceneEntityCfg("robot", joint_names=G1.upper_body_joints, preserve_order=True)
+  lower_joints = [j for j in G1.joint_names if j not in G1.upper_body_joints]
+  lower = SceneEntityCfg("robot", joint_names=lower_joints, preserve_order=True)
+  references = {"reference_upper_body": upper} | (
+    {"reference_lower_body": lower} if full_body else {}
+  )
   for group in ("actor", "critic"):
     terms = cfg.observations[group].terms
     terms["motion_phase"] = ObservationTermCfg(
       func=motion_phase, params={"command_name": MOTION}
     )
-    terms["reference_upper_body"] = ObservationTermCfg(
-      func=reference_upper_body_pos,
-      params={"command_name": MOTION, "asset_cfg": deepcopy(upper)},
-    )
+    for name, joints in references.items():
+      terms[name] = ObservationTermCfg(
+        func=reference_joint_pos,
+        params={"command_name": MOTION, "asset_cfg": deepcopy(joints)},
+      )
 
   cfg.rewards[TERMINATION] = RewardTermCfg(func=is_terminated, weight=-1000.0)
   cfg.rewards[IMITATION] = RewardTermCfg(
@@ -138,14 +166,17 @@ def g1_tracking_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
       "asset_cfg": deepcopy(upper),
     },
   )
+  body_terms = BODY_TERMS if full_body else ()
+  for name in body_terms:
+    cfg.rewards[name] = deepcopy(stock_cfg.rewards[name])
   if not play:
     cfg.curriculum["style"] = CurriculumTermCfg(
       func=style_curriculum,
       params={
         "upper_terms": (IMITATION,),
-        "gait_terms": (),
+        "gait_terms": body_terms,
         "upper_shaping_terms": UPPER_SHAPING_TERMS,
-        "gait_shaping_terms": (),
+        "gait_shaping_terms": GAIT_SHAPING_TERMS if full_body else (),
         "upper_iters": style.upper_iters,
         "gait_iters": style.gait_iters,
         "shaping_floor": style.shaping_floor,
