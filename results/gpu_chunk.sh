@@ -27,8 +27,9 @@
 # matched start for both and saves 300 iterations of device time. Without
 # IN_DIR/psm.pt or IN_DIR/vanilla_FORK.pt, PSM waits for this chunk's Vanilla
 # to write model_FORK.pt. PSM_PREDICTOR (a path) gives PSM runs that predictor
-# instead of the bundled one: the PSM run of results/ was trained on
-# results/policies/predictor_g1_v1.pt and continues only on it.
+# instead of the bundled one: results/'s `psm_v1` run was trained on
+# results/policies/predictor_g1_v1.pt and continues only on it (`psm`: the
+# bundled one, no PSM_PREDICTOR).
 set -uo pipefail
 secs=$1
 in=$(realpath "$2")

@@ -74,8 +74,8 @@ def main(out: Path, runs: dict[str, Path]) -> None:
     ax.set_xlabel("PPO iteration")
     ax.set_title(label, fontsize=9)
     ax.grid(alpha=0.3)
-  axes[0].legend()
-  fig.tight_layout()
+  fig.legend(*axes[0].get_legend_handles_labels(), loc="center right", fontsize=8)
+  fig.tight_layout(rect=(0, 0, 0.9, 1))
   fig.savefig(out / "training_curves.png", dpi=130)
   print(f"wrote {out / 'training_curves.csv'}, {out / 'training_curves.png'}")
 

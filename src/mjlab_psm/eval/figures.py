@@ -83,9 +83,15 @@ def _bars(
   ax.set_xlim(-0.5, len(groups) - 0.5)
   if log and any_positive:  # a log axis needs a positive value (all n/a: none)
     ax.set_yscale("log")
-    plain = FuncFormatter(lambda v, _: f"{v:g}")
-    ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_formatter(plain)
+    low, high = ax.get_ylim()
+    # Over a decade or more, label only the 2s and 5s between the powers of ten.
+    sparse = high / low > 10
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(
+      FuncFormatter(
+        lambda v, _: f"{v:g}" if not sparse or f"{v:.0e}"[0] in "25" else ""
+      )
+    )
     ax.tick_params(axis="y", which="minor", labelsize=7)
   ax.grid(axis="y", alpha=0.3, which="both")
   ax.set_axisbelow(True)
