@@ -82,7 +82,8 @@ class Train:
   locomotion-only phase (its critic widened for the style target, values
   unchanged: `mjlab_psm.tasks.fork`)."""
   motion_file: Path | None = None
-  """G1-Tracking only: the reference clip (LAFAN1-G1 CSV, BONES-SEED CSV, npz)."""
+  """Tracking tasks only (G1-Tracking, G1-Tracking-FullBody): the reference
+  clip (LAFAN1-G1 CSV, BONES-SEED CSV, npz)."""
   predictor: Path | None = None
   """Tasks with PSM style terms only: the frozen predictor (TorchScript);
   default: the bundled one. A run continues on the predictor it started with."""
@@ -365,7 +366,8 @@ class Export:
   """Output .onnx file."""
   task: str = "G1-Velocity-PSM"
   motion_file: Path | None = None
-  """G1-Tracking only: the clip the policy tracks."""
+  """Tracking tasks only (G1-Tracking, G1-Tracking-FullBody): the clip the
+  policy tracks."""
   slim_checkpoint: Path | None = None
   """Also write the checkpoint without Adam's moments here (~1.8 MB instead of
   ~5.3 MB for G1; resumes with fresh moments)."""
