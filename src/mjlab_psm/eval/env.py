@@ -11,8 +11,8 @@ Changes to `load_env_cfg(task, play=True)`:
   ranges are kept as the limits a schedule is clamped to;
 - tracking tasks (a `motion` command with a `motion_file`: G1-Tracking,
   G1-Tracking-FullBody) play the clip under evaluation, and their `twist`
-  follows it (`ClipTwistCommand`): `set_command` does nothing, there are no limits, and `start` puts each env
-  onto its own clip frame instead.
+  follows it (`ClipTwistCommand`): `set_command` does nothing, there are no
+  limits, and `start` puts each env onto its own clip frame instead.
 `EvalEnv.motion` (None for a velocity task) is the one switch between the two.
 """
 
