@@ -15,6 +15,8 @@
 # should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK and ITERATIONS
 # (per run and chunk, default 5000: until the time is up) override the
 # defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4 SAVE_INTERVAL=1 FORK=3).
+# When the time is up, `timeout` sends SIGTERM and each run saves the
+# iteration it has reached (`mjlab_psm.tasks.runner.SavesWhenStopped`).
 # To stop one run at an iteration while another goes on, call the script twice
 # side by side, e.g. `(ITERATIONS=150 RUNS=tracking_walk1_subject2 bash
 # results/gpu_chunk.sh S IN > trk.log 2>&1) & RUNS=psm bash results/gpu_chunk.sh

@@ -159,3 +159,36 @@ def test_export_writes_the_runners_onnx(exports, run_psm, tmp_path):
   train = ("train", "--num-envs", "4", "--iterations", "1")
   run = run_psm(*train, "--resume-from", str(slim), cwd=tmp_path)
   assert "Loading model checkpoint" in run.stdout
+
+
+def test_sigterm_saves_the_newest_iteration(tmp_path):
+  """`timeout` ends a device chunk with SIGTERM: the run saves the iteration it
+  had reached (not only the last periodic checkpoint), step counter included."""
+  import signal
+  import time
+
+  import torch
+
+  exe = shutil.which("mjlab-psm")
+  assert exe, "the `mjlab-psm` console script is not installed"
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  cmd = [exe, "train", "--task", "G1-Velocity-Vanilla", "--num-envs", "4"]
+  cmd += ["--iterations", "1000", "--save-interval", "1000", "--device", "cpu"]
+  log = tmp_path / "stdout.log"
+  with open(log, "w") as out:
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=out, stderr=out)
+    deadline = time.monotonic() + 600
+    while "Learning iteration 4/" not in log.read_text():
+      assert proc.poll() is None and time.monotonic() < deadline, log.read_text()[
+        -3000:
+      ]
+      time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=300) == 128 + signal.SIGTERM, log.read_text()[-3000:]
+  saved = sorted(tmp_path.glob("logs/rsl_rl/*/*/model_*.pt"), key=os.path.getmtime)
+  assert [p.name for p in saved[:1]] == ["model_0.pt"]  # the periodic save
+  last = torch.load(saved[-1], map_location="cpu", weights_only=False)
+  assert saved[-1].name == f"model_{last['iter']}.pt" and last["iter"] >= 3
+  steps = last["infos"]["env_state"]["common_step_counter"]
+  assert steps >= 24 * (last["iter"] + 1)  # the curriculum's clock comes along
+  assert "stopped by SIGTERM" in log.read_text()

@@ -6,10 +6,9 @@ import mjlab  # noqa: F401, I001
 
 
 from mjlab.tasks.registry import register_mjlab_task
-from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
 from mjlab_psm.tasks.rl_cfg import g1_ppo_runner_cfg
-from mjlab_psm.tasks.runner import PsmOnPolicyRunner
+from mjlab_psm.tasks.runner import PsmOnPolicyRunner, SavesWhenStopped
 from mjlab_psm.tasks.tracking import TrackingOnPolicyRunner, g1_tracking_env_cfg
 from mjlab_psm.tasks.velocity import g1_psm_env_cfg, g1_vanilla_env_cfg
 
@@ -26,7 +25,7 @@ register_mjlab_task(
   env_cfg=g1_vanilla_env_cfg(),
   play_env_cfg=g1_vanilla_env_cfg(play=True),
   rl_cfg=g1_ppo_runner_cfg("g1_velocity_vanilla"),
-  runner_cls=VelocityOnPolicyRunner,
+  runner_cls=SavesWhenStopped,
 )
 
 register_mjlab_task(

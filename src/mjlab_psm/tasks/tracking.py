@@ -76,7 +76,6 @@ from mjlab.managers.observation_manager import ObservationTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.managers.scene_entity_config import SceneEntityCfg
 from mjlab.tasks.tracking.config.g1.env_cfgs import unitree_g1_flat_tracking_env_cfg
-from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 from rsl_rl.env import VecEnv
 
 from mjlab_psm.mdp.curriculum import style_curriculum
@@ -93,6 +92,7 @@ from mjlab_psm.tasks.locomotion import (
   UPPER_SHAPING_TERMS,
   g1_locomotion_env_cfg,
 )
+from mjlab_psm.tasks.runner import SavesWhenStopped
 from mjlab_psm.tasks.style import PsmStyleCfg
 
 MOTION = "motion"
@@ -186,7 +186,7 @@ def g1_tracking_env_cfg(
   return cfg
 
 
-class TrackingOnPolicyRunner(VelocityOnPolicyRunner):
+class TrackingOnPolicyRunner(SavesWhenStopped):
   """The velocity tasks' runner (checkpoints, ONNX, no W&B needed), taking the
   `registry_name` mjlab's train script passes to every tracking task.
 
