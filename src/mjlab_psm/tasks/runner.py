@@ -54,6 +54,7 @@ class SavesWhenStopped(VelocityOnPolicyRunner):
     try:
       return super().learn(*args, **kwargs)
     except TrainingStopped:
+      signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second one: still save
       if self.logger.writer is not None:  # the rank that saves
         it = self.current_learning_iteration
         self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
