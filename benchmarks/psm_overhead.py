@@ -9,10 +9,13 @@ zero-weight term is skipped: with the curriculum, the first iterations would
 time PSM without its rewards); `--style-curriculum` keeps it.
 `--predictor-dtype float16` runs PSM's predictor in half precision
 (`StyleStateCfg.predictor_dtype`), `--compile` its per-step feature code
-through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up).
+through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
+`--cuda-graph` replays its per-step update and gait match from CUDA graphs
+(`StyleStateCfg.cuda_graph`; recorded in the warm-up).
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
+    python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --cuda-graph
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
 
@@ -41,12 +44,15 @@ def build(
   curriculum: bool,
   dtype: str,
   compile_features: bool,
+  cuda_graph: bool,
 ):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
 
-  env_cfg = benchmark_env_cfg(task, num_envs, dtype, curriculum, compile_features)
+  env_cfg = benchmark_env_cfg(
+    task, num_envs, dtype, curriculum, compile_features, cuda_graph
+  )
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
   runner = load_runner_cls(task)(env, asdict(agent_cfg), log_dir, device)
@@ -74,6 +80,7 @@ def main() -> None:
         args.style_curriculum,
         args.predictor_dtype,
         args.compile,
+        args.cuda_graph,
       )
       for k, t in TASKS.items()
     }
@@ -93,7 +100,7 @@ def main() -> None:
   print(
     f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
     f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}, "
-    f"compiled features: {args.compile}"
+    f"compiled features: {args.compile}, CUDA graphs: {args.cuda_graph}"
   )
   for k, v in med.items():
     print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")

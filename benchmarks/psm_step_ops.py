@@ -93,8 +93,9 @@ def _labelled(fn: Callable, label: str) -> Callable:
 
 
 def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
-  """Adds the device benchmarks' --num-envs, --device, --predictor-dtype and
-  --compile, parses, and hides CUDA for a CPU run (before torch or Warp starts)."""
+  """Adds the device benchmarks' --num-envs, --device, --predictor-dtype,
+  --compile and --cuda-graph, parses, and hides CUDA for a CPU run (before
+  torch or Warp starts)."""
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--device", default="cuda")
   ap.add_argument(
@@ -104,6 +105,12 @@ def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
     "--compile",
     action="store_true",
     help="PSM's per-step feature code through torch.compile (StyleStateCfg.compile)",
+  )
+  ap.add_argument(
+    "--cuda-graph",
+    action="store_true",
+    help="PSM's per-step update and gait match replayed from CUDA graphs "
+    "(StyleStateCfg.cuda_graph)",
   )
   args = ap.parse_args()
   if args.device == "cpu":
@@ -131,6 +138,7 @@ def benchmark_env_cfg(
   predictor_dtype: str = "float32",
   curriculum: bool = False,
   compile_features: bool = False,
+  cuda_graph: bool = False,
 ):
   """The task's env config at `num_envs`; without `curriculum` PSM's style
   curriculum is dropped, so every style term runs at full weight (mjlab skips
@@ -144,6 +152,7 @@ def benchmark_env_cfg(
   if "psm" in cfg.commands:
     cfg.commands["psm"].predictor_dtype = predictor_dtype
     cfg.commands["psm"].compile = compile_features
+    cfg.commands["psm"].cuda_graph = cuda_graph
   return cfg
 
 
@@ -154,13 +163,18 @@ def build(
   wrap: Callable[[Callable, str], Callable] = _labelled,
   predictor_dtype: str = "float32",
   compile_features: bool = False,
+  cuda_graph: bool = False,
 ):
   """The task's env with its style curriculum dropped and each part of PARTS
-  wrapped by `wrap(fn, label)`."""
+  wrapped by `wrap(fn, label)` (but the predictor inside a CUDA graph)."""
   from mjlab.envs import ManagerBasedRlEnv
 
   cfg = benchmark_env_cfg(
-    task, num_envs, predictor_dtype, compile_features=compile_features
+    task,
+    num_envs,
+    predictor_dtype,
+    compile_features=compile_features,
+    cuda_graph=cuda_graph,
   )
   env = ManagerBasedRlEnv(cfg, device=device)
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
@@ -168,7 +182,8 @@ def build(
     state = env.command_manager.get_term("psm")
     state._update_command = wrap(state._update_command, PARTS["StyleState update"])
     state._match = wrap(state._match, PARTS["gait match"])
-    state.predictor = wrap(state.predictor, PARTS["  predictor call"])
+    if not cuda_graph:  # recorded in the update's graph: no syncs inside it
+      state.predictor = wrap(state.predictor, PARTS["  predictor call"])
   return env
 
 

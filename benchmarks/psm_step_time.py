@@ -11,6 +11,7 @@ Zero actions, style curriculum dropped (every style term runs). Figures only.
     python benchmarks/psm_step_time.py --num-envs 4096 --device cuda
     python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --predictor-dtype float16
     python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --compile
+    python benchmarks/psm_step_time.py --num-envs 4096 --device cuda --cuda-graph
 """
 
 from __future__ import annotations
@@ -88,7 +89,13 @@ def main() -> None:
   for key, task in TASKS.items():
     timer = PartTimer(args.device)
     env = build(
-      task, args.num_envs, args.device, timer.wrap, args.predictor_dtype, args.compile
+      task,
+      args.num_envs,
+      args.device,
+      timer.wrap,
+      args.predictor_dtype,
+      args.compile,
+      args.cuda_graph,
     )
     free = step_times(env, args.steps, args.warmup, timer)
     env.close()
@@ -96,7 +103,8 @@ def main() -> None:
     rows[key]["unsynchronised env step"] = 1e3 * free
   print(
     f"ms per env step ({device_name(args.device)}, {args.num_envs} envs, {args.steps} steps, "
-    f"predictor {args.predictor_dtype}, compiled features: {args.compile}); "
+    f"predictor {args.predictor_dtype}, compiled features: {args.compile}, "
+    f"CUDA graphs: {args.cuda_graph}); "
     "parts synchronised, see the docstring"
   )
   print(f"{'part':<26}{'vanilla':>10}{'psm':>10}{'psm - vanilla':>15}")

@@ -84,8 +84,8 @@ def test_nonfinite_state_is_masked_and_counted(env):
     _zero_step(env)
   state = env.command_manager.get_term("psm")
   count = int(state.nonfinite_count)
-  state.history[2, 5, 0] = float("nan")
-  state._predict(slice(None))
+  state.history[2, 5, 0] = float("nan")  # still in the window after one roll
+  _zero_step(env)
   assert int(state.nonfinite_count) == count + 1
   assert state.forecast_valid[:2].all() and not state.forecast_valid[2]
   assert torch.isfinite(state.forecast).all()

@@ -17,6 +17,7 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
       "--env.commands.psm.predictor-path", "my_predictor.pt",
       "--env.commands.psm.compile", "True",
       "--env.commands.psm.predictor-dtype", "float16",
+      "--env.commands.psm.cuda-graph", "True",
     ],
   )  # fmt: skip
   env = args.env
@@ -26,3 +27,4 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
   assert env.commands["psm"].predictor_path == "my_predictor.pt"
   assert env.commands["psm"].compile is True
   assert env.commands["psm"].predictor_dtype == "float16"
+  assert env.commands["psm"].cuda_graph is True

@@ -14,6 +14,7 @@ the same feature code used on clips, integrates the velocity command into the
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
 from typing import TYPE_CHECKING, Literal
@@ -28,6 +29,7 @@ from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, foot_contact
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, HORIZON, FeatureLayout
 from mjlab_psm.features.step import history_step, target_step
+from mjlab_psm.mdp.cuda_graph import GraphedFunction
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.robots import ROBOTS
 
@@ -60,6 +62,12 @@ class StyleStateCfg(CommandTermCfg):
   1.21 -> 1.18 on an H200, 1.17 -> 1.15 on an H100, no gain on the CPU).
   The first steps compile it; results agree with eager ones to float
   rounding. The predictor call is not compiled."""
+  cuda_graph: bool = False
+  """Replay the per-step update of all envs (features, predictor query,
+  online errors) and the gait match from CUDA graphs, recorded at their first
+  call: one launch each where eager code issues hundreds (the GPU step is
+  launch-bound). CUDA devices only; excludes `compile`. A reset's update (some
+  envs) stays eager. Experimental: not yet timed against `compile`."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -75,6 +83,12 @@ class StyleState(CommandTerm):
     if not 0 <= cfg.forecast_step < HORIZON:
       raise ValueError(
         f"forecast_step must be in [0, {HORIZON}), got {cfg.forecast_step}"
+      )
+    if cfg.cuda_graph and cfg.compile:
+      raise ValueError("StyleStateCfg.compile and cuda_graph exclude each other")
+    if cfg.cuda_graph and not str(self.device).startswith("cuda"):
+      raise ValueError(
+        f"StyleStateCfg.cuda_graph needs a CUDA device, not {self.device}"
       )
     spec = ROBOTS[cfg.robot]
     self.layout = FeatureLayout.from_robot(spec)
@@ -130,6 +144,11 @@ class StyleState(CommandTerm):
     self._advance, self._measure, self._match = (
       map(torch.compile, fns) if cfg.compile else fns
     )
+    self._update_all = partial(self._step, lambda *a: self._advance(*a))
+    self._update_eager = partial(self._step, self._advance_eager)
+    if cfg.cuda_graph:
+      self._update_all = GraphedFunction(self._update_all)
+      self._match = GraphedFunction(self._match)
 
   @property
   def command(self) -> torch.Tensor:
@@ -227,9 +246,21 @@ class StyleState(CommandTerm):
     k = self._kinematics(ids)
     d = self.robot.data
     cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)
-    # The per-step call (all envs) may run compiled; a scoped one runs eagerly.
-    step = self._advance if env_ids is None else self._advance_eager
-    self.history[ids], self.measured[ids], self.contacts[ids], self.cues[ids] = step(
+    # The per-step call (all envs) may run compiled or graphed; a scoped one
+    # runs eagerly: no recompiling or recording per batch size.
+    update = self._update_all if env_ids is None else self._update_eager
+    (
+      self.history[ids],
+      self.measured[ids],
+      self.contacts[ids],
+      self.cues[ids],
+      self.steps[ids],
+      self.forecast[ids],
+      self.forecast_valid[ids],
+      err,
+      seen,
+      nonfinite,
+    ) = update(
       k,
       d.root_link_lin_vel_w[ids],
       d.root_link_ang_vel_w[ids],
@@ -238,34 +269,72 @@ class StyleState(CommandTerm):
       self.contacts[ids],
       self.prev_foot_pos[ids],
       self.steps[ids],
+      self.command[ids],
+      self.forecast_valid[ids],
     )
     self.prev_foot_pos[ids] = k["foot_pos_w"]
-    self.steps[ids] += 1
-    self._accumulate_errors(ids)
-    self._predict(ids)
+    self._err_sum[ids] += err
+    self._err_steps[ids] += seen
+    self.nonfinite_count += nonfinite
 
-  def _accumulate_errors(self, ids) -> None:
-    """Online style error: this step's measurement against last step's forecast."""
+  def _step(
+    self,
+    advance_fn: Callable,
+    k: dict[str, torch.Tensor],
+    lin_vel_w: torch.Tensor,
+    ang_vel_w: torch.Tensor,
+    cmd: torch.Tensor,
+    history: torch.Tensor,
+    contacts: torch.Tensor,
+    prev_foot_pos: torch.Tensor,
+    steps: torch.Tensor,
+    target: torch.Tensor,
+    valid: torch.Tensor,
+  ) -> tuple[torch.Tensor, ...]:
+    """One control step of the buffers, pure (so that it may be graphed):
+    `advance_fn` (`advance`), the online error of the measurement against the
+    last forecast `target` where it was `valid`, and the next forecast.
+
+    Returns (history, measured, contacts, cues, steps, forecast,
+    forecast_valid, error row, 1 where the error counts, non-finite count).
+    """
+    history, measured, window, cues = advance_fn(
+      k, lin_vel_w, ang_vel_w, cmd, history, contacts, prev_foot_pos, steps
+    )
+    steps = steps + 1
     upper = self.layout.num_upper
-    err = self.measured[ids] - self.command[ids]
+    err = measured - target
     rmse = err[:, :upper].square().mean(-1, keepdim=True).sqrt()
-    row = torch.cat([rmse, err[:, upper:].abs()], dim=-1)
-    valid = self.forecast_valid[ids].float()
-    self._err_sum[ids] += row * valid[:, None]
-    self._err_steps[ids] += valid
+    seen = valid.float()
+    row = torch.cat([rmse, err[:, upper:].abs()], dim=-1) * seen[:, None]
+    forecast, finite = self._predict(history, cues)
+    nonfinite = (~finite).sum()
+    forecast_valid = finite & (steps >= HISTORY_LEN)
+    return (
+      history,
+      measured,
+      window,
+      cues,
+      steps,
+      forecast,
+      forecast_valid,
+      row,
+      seen,
+      nonfinite,
+    )
 
-  def _predict(self, ids) -> None:
-    """One batched predictor query; non-finite inputs or outputs are masked."""
-    history, cues = self.history[ids], self.cues[ids]
+  def _predict(
+    self, history: torch.Tensor, cues: torch.Tensor
+  ) -> tuple[torch.Tensor, torch.Tensor]:
+    """One batched predictor query: (forecast, finite), zero where the input
+    or output is not finite."""
     with torch.no_grad():
       dt = self._predictor_dtype
       out = self.predictor(history.to(dt), cues.to(dt)).float()
     # x * 0 is 0 exactly where x is finite: one product and one sum check all.
     both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
     finite = (both * 0).sum(-1) == 0
-    self.nonfinite_count += (~finite).sum()
-    self.forecast[ids] = torch.where(finite[:, None, None], out, 0.0)
-    self.forecast_valid[ids] = finite & (self.steps[ids] >= HISTORY_LEN)
+    return torch.where(finite[:, None, None], out, 0.0), finite
 
   def _update_metrics(self) -> None:
     """Errors are accumulated where the measurement happens (`_update_command`)."""
