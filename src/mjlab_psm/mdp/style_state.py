@@ -261,14 +261,16 @@ class StyleState(CommandTerm):
       seen,
       nonfinite,
     ) = update(
-      k,
-      d.root_link_lin_vel_w[ids],
-      d.root_link_ang_vel_w[ids],
-      cmd[ids, :3],
-      self.history[ids],
-      self.contacts[ids],
-      self.prev_foot_pos[ids],
-      self.steps[ids],
+      (
+        k,
+        d.root_link_lin_vel_w[ids],
+        d.root_link_ang_vel_w[ids],
+        cmd[ids, :3],
+        self.history[ids],
+        self.contacts[ids],
+        self.prev_foot_pos[ids],
+        self.steps[ids],
+      ),
       self.command[ids],
       self.forecast_valid[ids],
     )
@@ -280,28 +282,20 @@ class StyleState(CommandTerm):
   def _step(
     self,
     advance_fn: Callable,
-    k: dict[str, torch.Tensor],
-    lin_vel_w: torch.Tensor,
-    ang_vel_w: torch.Tensor,
-    cmd: torch.Tensor,
-    history: torch.Tensor,
-    contacts: torch.Tensor,
-    prev_foot_pos: torch.Tensor,
-    steps: torch.Tensor,
+    advance_args: tuple,
     target: torch.Tensor,
     valid: torch.Tensor,
   ) -> tuple[torch.Tensor, ...]:
     """One control step of the buffers, pure (so that it may be graphed):
-    `advance_fn` (`advance`), the online error of the measurement against the
-    last forecast `target` where it was `valid`, and the next forecast.
+    `advance_fn(*advance_args)` (`advance` after its layout and rule), the
+    online error of the measurement against the last forecast `target` where
+    it was `valid`, and the next forecast.
 
     Returns (history, measured, contacts, cues, steps, forecast,
     forecast_valid, error row, 1 where the error counts, non-finite count).
     """
-    history, measured, window, cues = advance_fn(
-      k, lin_vel_w, ang_vel_w, cmd, history, contacts, prev_foot_pos, steps
-    )
-    steps = steps + 1
+    history, measured, window, cues = advance_fn(*advance_args)
+    steps = advance_args[-1] + 1
     upper = self.layout.num_upper
     err = measured - target
     rmse = err[:, :upper].square().mean(-1, keepdim=True).sqrt()
