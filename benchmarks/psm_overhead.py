@@ -3,7 +3,8 @@
 Both tasks are built in one process on the same device; iterations alternate
 between them (V, P, V, P, ...) after a warm-up, so drift affects both alike.
 Prints per-iteration medians and the PSM/Vanilla ratio (paper: ~1.10;
-target here: <= 1.03 at 4096 envs on one GPU). PSM's style curriculum is
+target here: <= 1.03 at 4096 envs on one GPU), and the median and range of
+the ratio within each round (the run-to-run noise). PSM's style curriculum is
 dropped, so every style term runs at full weight as in most of training (a
 zero-weight term is skipped: with the curriculum, the first iterations would
 time PSM without its rewards); `--style-curriculum` keeps it.
@@ -105,6 +106,13 @@ def main() -> None:
   for k, v in med.items():
     print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
   print(f"  PSM / Vanilla iteration-time ratio: {med['psm'] / med['vanilla']:.3f}")
+  # Each round's PSM iteration follows its Vanilla one: their ratio cancels the
+  # drift the two medians would each carry; its spread shows the noise.
+  paired = sorted(p / v for v, p in zip(times["vanilla"], times["psm"], strict=True))
+  print(
+    f"  paired per-round ratio: median {statistics.median(paired):.3f}, "
+    f"range {paired[0]:.3f}-{paired[-1]:.3f} over {len(paired)} rounds"
+  )
 
 
 if __name__ == "__main__":
