@@ -161,8 +161,7 @@ class StyleState(CommandTerm):
     Reward terms run before the state advances, so they measure the present
     from the current pose plus the stored contact window.
     """
-    k = self._kinematics(...)
-    return self._measure(k, self.contacts, self.prev_foot_pos, self.steps)[0]
+    return self._measure(*self._present())[0]
 
   def gait_rewards(self) -> torch.Tensor:
     """(N, 25) exp(-((b - bhat) / sigma)^2) of the present against the style
@@ -173,19 +172,16 @@ class StyleState(CommandTerm):
     forecast is valid or the error is NaN; those NaN are counted here.
     """
     if self._rewards_at != self._env.common_step_counter:
-      k = self._kinematics(...)
       self._gait_rewards, nan_count = self._match(
-        k,
-        self.contacts,
-        self.prev_foot_pos,
-        self.steps,
-        self.command,
-        self.forecast_valid,
-        self.gait_sigma,
+        self._present(), self.command, self.forecast_valid, self.gait_sigma
       )
       self.nonfinite_rewards += nan_count
       self._rewards_at = self._env.common_step_counter
     return self._gait_rewards
+
+  def _present(self) -> tuple:
+    """`measure_now`'s arguments for the current pose of all envs."""
+    return self._kinematics(...), self.contacts, self.prev_foot_pos, self.steps
 
   def reset(self, env_ids: torch.Tensor | slice | None) -> dict[str, float]:
     extras = super().reset(env_ids)
@@ -368,21 +364,19 @@ def measure_now(
 def match_now(
   layout: FeatureLayout,
   rule: ContactRule,
-  k: dict[str, torch.Tensor],
-  contacts: torch.Tensor,
-  prev_foot_pos: torch.Tensor,
-  steps: torch.Tensor,
+  measure_args: tuple,
   target: torch.Tensor,
   valid: torch.Tensor,
   sigma: torch.Tensor,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-  """(gait kernels (N, 25), NaN count) of the pose `k` against `target`.
+  """(gait kernels (N, 25), NaN count) of a pose against `target`.
 
-  `measure_now` of the pose, then exp(-((b - target) / sigma)^2) per column,
+  `measure_now(layout, rule, *measure_args)` (one tuple, so that the two share
+  one signature), then exp(-((b - target) / sigma)^2) per column,
   zero where `valid` (N,) is False or the error is NaN; the count covers the
   columns with a finite sigma (those a reward reads).
   """
-  err = measure_now(layout, rule, k, contacts, prev_foot_pos, steps)[0] - target
+  err = measure_now(layout, rule, *measure_args)[0] - target
   nan = torch.isnan(err)
   kernel = torch.exp(-(err / sigma).square())
   rewards = torch.where(valid[:, None] & ~nan, kernel, 0.0)
