@@ -301,7 +301,9 @@ class Eval:
   """NAME=[TASK[@CLIP]:]PATH (.pt, .onnx or 'zero'); TASK default:
   G1-Velocity-Vanilla. A tracking task needs @CLIP, the stem of the evaluated
   clip it tracks (e.g. G1-Tracking@walk1_subject2:model_500.pt): it runs that
-  clip's windows only, following the clip, with the same pushes."""
+  clip's windows only, following the clip, with the same pushes. One NAME
+  given for trackers of one task on different clips (one policy per clip) is
+  one method, their trajectories pooled."""
   clips: Path
   """Directory of clips (or one clip file) whose walking gives the schedules
   (and the clips that tracking policies play)."""

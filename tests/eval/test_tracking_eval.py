@@ -9,6 +9,7 @@ falls within about a second, which is all the rollout checks need.
 from __future__ import annotations
 
 import json
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ from mjlab_psm.eval.env import CommandLimits, EvalEnv, EvalError
 from mjlab_psm.eval.policies import PolicySpec, load_policy
 from mjlab_psm.eval.protocol import ProtocolCfg, plan
 from mjlab_psm.eval.report import evaluate, load_schedules, write_report
-from mjlab_psm.eval.rollout import run_rollouts
+from mjlab_psm.eval.rollout import Rollouts, run_rollouts
 from mjlab_psm.eval.schedules import Schedule
 from mjlab_psm.motion import kinematics_for, load_clip
 from mjlab_psm.robots import G1
@@ -40,16 +41,15 @@ WARM = 10
 """`CFG.warmup_s` in 50 Hz frames."""
 
 
-@pytest.fixture(scope="module")
-def clips(tmp_path_factory) -> Path:
-  """A directory holding the walk as `walk.csv` (headerless LAFAN1-G1 layout)."""
+def write_walk(path: Path, yaw_rate: float = YAW_RATE) -> None:
+  """A headerless LAFAN1-G1 CSV walking a circle at SPEED, turning at `yaw_rate`."""
   t = np.arange(round(SECONDS * CSV_FPS) + 1) / CSV_FPS
-  yaw = YAW_RATE * t
+  yaw = yaw_rate * t
   zero = np.zeros_like(t)
   root = np.column_stack(
     [
-      SPEED * np.sin(yaw) / YAW_RATE,
-      SPEED * (1 - np.cos(yaw)) / YAW_RATE,
+      SPEED * np.sin(yaw) / yaw_rate,
+      SPEED * (1 - np.cos(yaw)) / yaw_rate,
       zero + 0.78,
     ]
   )
@@ -57,9 +57,14 @@ def clips(tmp_path_factory) -> Path:
   lim = kinematics_for(G1).joint_limits
   phase = np.linspace(0.0, np.pi, len(G1.joint_names))
   joints = np.clip(0.3 * np.sin(2 * np.pi * t[:, None] + phase), lim[:, 0], lim[:, 1])
+  np.savetxt(path, np.column_stack([root, xyzw, joints]), fmt="%.7f", delimiter=",")
+
+
+@pytest.fixture(scope="module")
+def clips(tmp_path_factory) -> Path:
+  """A directory holding the walk as `walk.csv`."""
   folder = tmp_path_factory.mktemp("clips")
-  table = np.column_stack([root, xyzw, joints])
-  np.savetxt(folder / "walk.csv", table, fmt="%.7f", delimiter=",")
+  write_walk(folder / "walk.csv")
   return folder
 
 
@@ -240,3 +245,50 @@ def test_report_with_tracking_and_velocity_policies(schedules, tmp_path):
   assert "## Per clip" in md and md.count("| walk | ") == 2
   assert tmp_path / "per_clip.png" in paths
   assert all(p.exists() for p in paths)
+
+
+def test_trackers_given_one_name_are_one_method(clips, tmp_path):
+  """One policy per clip, pooled: each clip's figures are those of its own
+  policy run alone (same seeds), and the entry names both."""
+  write_walk(tmp_path / "turn.csv", yaw_rate=-0.3)
+  (tmp_path / "walk.csv").symlink_to(clips / "walk.csv")
+  schedules = load_schedules(tmp_path, [], CFG.duration_s, None, scripted=False)
+  cfg = replace(CFG, envelope="none")
+  pooled = evaluate(
+    [f"track={TASK}@walk:zero", f"track={TASK}@turn:zero"],
+    schedules,
+    cfg,
+    progress=False,
+  )["policies"]
+  alone = evaluate([f"track={TASK}@turn:zero"], schedules, cfg, progress=False)
+  track, turn = pooled["track"], alone["policies"]["track"]
+  assert list(pooled) == ["track"]
+  assert (track["clip"], track["policy"]) == ("walk+turn", "zero + zero")
+  assert sorted(track["per_clip"]) == ["turn", "walk"]
+  assert track["per_clip"]["turn"] == turn["per_clip"]["turn"]
+  assert [r for r in track["trajectories"] if r["clip"] == "turn"] == turn[
+    "trajectories"
+  ]
+  assert len(track["trajectories"]) == 2 * len(turn["trajectories"])
+  with pytest.raises(EvalError, match="repeat only for tracking policies"):
+    evaluate([f"t={TASK}@walk:zero", f"t={TASK}@walk:zero"], schedules, cfg)
+  with pytest.raises(EvalError, match=r"given 2 times \(G1-Velocity-Vanilla, "):
+    evaluate(["v=G1-Velocity-Vanilla:zero", f"v={TASK}@walk:zero"], schedules, cfg)
+
+
+def test_rollouts_concat_pads_the_shorter_with_zeros():
+  def logs(n: int, steps: int, value: float) -> Rollouts:
+    arrays = {
+      f.name: np.full((n, steps, *shape), value, dtype=np.float32)
+      for f, shape in zip(
+        fields(Rollouts), [(3,), (3,), (29,), (3,), (4,), (2, 3), (2, 4)], strict=False
+      )
+    }
+    return Rollouts(**arrays, length=np.full(n, steps), fall_step=np.full(n, -1))
+
+  both = Rollouts.concat([logs(2, 5, 1.0), logs(1, 3, 2.0)])
+  assert both.joint_pos.shape == (3, 5, 29) and both.foot_quat.shape == (3, 5, 2, 4)
+  np.testing.assert_array_equal(both.length, [5, 5, 3])
+  np.testing.assert_array_equal(both.foot_pos[2, :3], 2.0)
+  np.testing.assert_array_equal(both.foot_pos[2, 3:], 0.0)
+  np.testing.assert_array_equal(both.command[:2], 1.0)

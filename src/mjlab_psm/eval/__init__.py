@@ -7,7 +7,9 @@
 
 or `mjlab-psm eval --policy NAME=[TASK[@CLIP]:]PATH ... --clips DIR --out DIR`;
 a tracking policy (`track=G1-Tracking@walk1_subject2:model.pt`) runs the
-windows of the clip it tracks, following that clip.
+windows of the clip it tracks, following that clip. Trackers of one task
+given one NAME, one per clip (`--policy track=G1-Tracking@walk1_subject2:a.pt
+--policy track=G1-Tracking@walk3_subject2:b.pt`), are one method.
 """
 
 # mjlab imports registered task packages (ours among them) when it first loads;

@@ -15,7 +15,9 @@ scenarios and fewer trajectories. An entry holds:
 - per_scenario, per_clip (the same figures per source clip, where a tracking
   policy meets the velocity policies on the same windows), per_disturbance,
   envelope (survival % over direction x impulse) and every trajectory's row;
-- task, clip (the tracked clip's stem, null for a velocity task) and policy.
+- task, clip (the tracked clip's stem, null for a velocity task; stems joined
+  by "+" for a method of per-clip tracking policies) and policy (file paths
+  joined by " + " for those).
 """
 
 from __future__ import annotations
@@ -30,8 +32,8 @@ from mjlab_psm.eval.env import EvalEnv, EvalError, eval_env_cfg
 from mjlab_psm.eval.figures import write_figures
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.policies import PolicySpec, load_policy
-from mjlab_psm.eval.protocol import ProtocolCfg, measure, plan
-from mjlab_psm.eval.rollout import run_rollouts
+from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
+from mjlab_psm.eval.rollout import Rollouts, run_rollouts
 from mjlab_psm.eval.schedules import Schedule, clip_schedules, scripted_schedules
 from mjlab_psm.motion.load import load_clip, load_clips
 
@@ -76,40 +78,82 @@ def evaluate(
   seed: int = 0,
   progress: bool = True,
 ) -> dict:
-  """metrics.json's content for every `NAME=[TASK[@CLIP]:]PATH` policy."""
-  specs = [PolicySpec.parse(p) for p in policies]
-  names = [s.name for s in specs]
-  if len(set(names)) != len(names):
-    raise EvalError(f"policy names must differ: {names}")
-  runs = [(spec, _schedules_for(spec, schedules)) for spec in specs]
+  """metrics.json's content for every `NAME=[TASK[@CLIP]:]PATH` policy.
+
+  A NAME given for several tracking policies of one task, one per clip, is
+  one method: its entry pools their trajectories (each on its own clip).
+  """
+  methods = _methods([PolicySpec.parse(p) for p in policies])
+  for group in methods.values():
+    for spec in group:
+      _schedules_for(spec, schedules)  # refuse a missing clip before any rollout
   sigmas = StyleSigmas.from_style()
   out = {}
-  for spec, mine in runs:
-    clip = mine[0].clip_file if spec.clip else None
-    # The plan needs the task's command limits, the env its number of trials.
-    trials = plan(mine, cfg, eval_env_cfg(spec.task, 1, seed, clip)[1])
-    env = None
-    try:
-      env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed, clip=clip)
-      policy = load_policy(spec, env)
-      rollouts = run_rollouts(
-        env,
-        policy,
-        [t.spec for t in trials],
-        seed,
-        cfg.fall_height,
-        progress=spec.name if progress else None,
-      )
-    finally:
-      if env is not None:
-        env.close()
-    out[spec.name] = {
-      "task": spec.task,
-      "clip": spec.clip,
-      "policy": str(spec.path) if spec.path else "zero",
+  for name, group in methods.items():
+    runs = [
+      _run(spec, _schedules_for(spec, schedules), cfg, device, num_envs, seed, progress)
+      for spec in group
+    ]
+    trials = [t for mine, _ in runs for t in mine]
+    rollouts = Rollouts.concat([r for _, r in runs])
+    clips = [s.clip for s in group if s.clip]
+    out[name] = {
+      "task": group[0].task,
+      "clip": "+".join(clips) or None,
+      "policy": " + ".join(str(s.path) if s.path else "zero" for s in group),
       **measure(trials, rollouts, cfg, sigmas),
     }
   return {"protocol": {**asdict(cfg), "device": device, "seed": seed}, "policies": out}
+
+
+def _methods(specs: Sequence[PolicySpec]) -> dict[str, list[PolicySpec]]:
+  """Specs by name, in order; a name repeats only for per-clip trackers."""
+  methods: dict[str, list[PolicySpec]] = {}
+  for spec in specs:
+    methods.setdefault(spec.name, []).append(spec)
+  for name, group in methods.items():
+    clips = [s.clip for s in group]
+    if len(group) > 1 and (
+      None in clips or len({s.task for s in group}) > 1 or len(set(clips)) < len(clips)
+    ):
+      given = ", ".join(f"{s.task}@{s.clip}" if s.clip else s.task for s in group)
+      raise EvalError(
+        f"policy name {name!r} given {len(group)} times ({given}): a name may "
+        "repeat only for tracking policies of one task, each on its own clip"
+      )
+  return methods
+
+
+def _run(
+  spec: PolicySpec,
+  mine: list[Schedule],
+  cfg: ProtocolCfg,
+  device: str,
+  num_envs: int,
+  seed: int,
+  progress: bool,
+) -> tuple[list[Trial], Rollouts]:
+  """The trials of `spec` on its schedules, and its rollouts of them."""
+  clip = mine[0].clip_file if spec.clip else None
+  # The plan needs the task's command limits, the env its number of trials.
+  trials = plan(mine, cfg, eval_env_cfg(spec.task, 1, seed, clip)[1])
+  env = None
+  try:
+    env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed, clip=clip)
+    policy = load_policy(spec, env)
+    label = spec.name + (f"@{spec.clip}" if spec.clip else "")
+    rollouts = run_rollouts(
+      env,
+      policy,
+      [t.spec for t in trials],
+      seed,
+      cfg.fall_height,
+      progress=label if progress else None,
+    )
+  finally:
+    if env is not None:
+      env.close()
+  return trials, rollouts
 
 
 def _schedules_for(spec: PolicySpec, schedules: Sequence[Schedule]) -> list[Schedule]:

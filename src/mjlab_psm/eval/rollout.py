@@ -23,7 +23,7 @@ lengths); the env is reset and re-seeded (`seed + batch`) for each batch.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import torch
@@ -83,6 +83,22 @@ class Rollouts:
   @property
   def fell(self) -> np.ndarray:
     return self.fall_step >= 0
+
+  @staticmethod
+  def concat(parts: Sequence[Rollouts]) -> Rollouts:
+    """The trajectories of `parts` in order, zero-padded to the longest."""
+    steps = max(p.joint_pos.shape[1] for p in parts)
+
+    def cat(key: str) -> np.ndarray:
+      arrays = [getattr(p, key) for p in parts]
+      if arrays[0].ndim > 1:
+        arrays = [
+          np.pad(a, [(0, 0), (0, steps - a.shape[1])] + [(0, 0)] * (a.ndim - 2))
+          for a in arrays
+        ]
+      return np.concatenate(arrays)
+
+    return Rollouts(**{f.name: cat(f.name) for f in fields(Rollouts)})
 
   def contact(self, rule: ContactRule | None = None) -> np.ndarray:
     """(N, T, 2) foot contacts by the features' kinematic rule (as on clips)."""
