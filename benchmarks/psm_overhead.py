@@ -12,11 +12,13 @@ time PSM without its rewards); `--style-curriculum` keeps it.
 (`StyleStateCfg.predictor_dtype`), `--compile` its per-step feature code
 through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
 `--cuda-graph` replays its per-step update and gait match from CUDA graphs
-(`StyleStateCfg.cuda_graph`; recorded in the warm-up).
+(`StyleStateCfg.cuda_graph`; recorded in the warm-up), and
+`--with-default-psm` times PSM with none of these in the same rounds too.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --cuda-graph
+    python benchmarks/psm_overhead.py --device cuda --cuda-graph --with-default-psm
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
 
@@ -69,21 +71,24 @@ def main() -> None:
     help="keep PSM's style curriculum: its first iterations run the style "
     "terms at weight 0 (skipped), so this times the start of training only",
   )
+  ap.add_argument(
+    "--with-default-psm",
+    action="store_true",
+    help="also time PSM with the default options (float32, eager) in the same "
+    "rounds: what --predictor-dtype, --compile or --cuda-graph gain on this card",
+  )
   args = parse_device_args(ap)
-  times: dict[str, list[float]] = {k: [] for k in TASKS}
+  options = (args.predictor_dtype, args.compile, args.cuda_graph)
+  jobs = {k: (t, options) for k, t in TASKS.items()}
+  if args.with_default_psm:
+    jobs["psm_default"] = (TASKS["psm"], ("float32", False, False))
+  times: dict[str, list[float]] = {k: [] for k in jobs}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
       k: build(
-        t,
-        args.num_envs,
-        args.device,
-        f"{tmp}/{k}",
-        args.style_curriculum,
-        args.predictor_dtype,
-        args.compile,
-        args.cuda_graph,
+        t, args.num_envs, args.device, f"{tmp}/{k}", args.style_curriculum, *opts
       )
-      for k, t in TASKS.items()
+      for k, (t, opts) in jobs.items()
     }
     for r in runners.values():
       r.learn(1)  # warm-up: kernel compilation, CUDA graphs, allocator
@@ -104,15 +109,16 @@ def main() -> None:
     f"compiled features: {args.compile}, CUDA graphs: {args.cuda_graph}"
   )
   for k, v in med.items():
-    print(f"  {k:<8} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
-  print(f"  PSM / Vanilla iteration-time ratio: {med['psm'] / med['vanilla']:.3f}")
-  # Each round's PSM iteration follows its Vanilla one: their ratio cancels the
-  # drift the two medians would each carry; its spread shows the noise.
-  paired = sorted(p / v for v, p in zip(times["vanilla"], times["psm"], strict=True))
-  print(
-    f"  paired per-round ratio: median {statistics.median(paired):.3f}, "
-    f"range {paired[0]:.3f}-{paired[-1]:.3f} over {len(paired)} rounds"
-  )
+    print(f"  {k:<11} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
+  for k in (k for k in jobs if k != "vanilla"):
+    print(f"  {k} / vanilla iteration-time ratio: {med[k] / med['vanilla']:.3f}")
+    # Each round's PSM iteration follows its Vanilla one: their ratio cancels
+    # the drift the two medians would each carry; its spread shows the noise.
+    paired = sorted(p / v for v, p in zip(times["vanilla"], times[k], strict=True))
+    print(
+      f"    paired per-round ratio: median {statistics.median(paired):.3f}, "
+      f"range {paired[0]:.3f}-{paired[-1]:.3f} over {len(paired)} rounds"
+    )
 
 
 if __name__ == "__main__":

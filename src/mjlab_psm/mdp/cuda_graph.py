@@ -49,13 +49,15 @@ class GraphedFunction:
       self._inputs = [x.clone() for x in leaves]
     self._spec = spec
     args = tree_unflatten(self._inputs, spec)
-    # Lazy library set-up (cuBLAS, cuDNN workspaces) must not be recorded.
-    side = torch.cuda.Stream()
-    side.wait_stream(torch.cuda.current_stream())
-    with torch.cuda.stream(side):
+    # Lazy library set-up (cuBLAS and cuDNN workspaces, kept per stream) must
+    # not be recorded: warm up on the stream that then records.
+    device = leaves[0].device
+    side = torch.cuda.Stream(device)
+    side.wait_stream(torch.cuda.current_stream(device))
+    with torch.cuda.device(device), torch.cuda.stream(side):
       for _ in range(self.warmup):
         self.fn(*args)
-    torch.cuda.current_stream().wait_stream(side)
     self._graph = torch.cuda.CUDAGraph()
-    with torch.cuda.graph(self._graph):
+    with torch.cuda.device(device), torch.cuda.graph(self._graph, stream=side):
       self._outputs = self.fn(*args)
+    torch.cuda.current_stream(device).wait_stream(side)
