@@ -84,15 +84,17 @@ def evaluate(
   one method: its entry pools their trajectories (each on its own clip).
   """
   methods = _methods([PolicySpec.parse(p) for p in policies])
-  for group in methods.values():
-    for spec in group:
-      _schedules_for(spec, schedules)  # refuse a missing clip before any rollout
+  # Every policy's schedules first: a missing clip is refused before any rollout.
+  planned = {
+    name: [(spec, _schedules_for(spec, schedules)) for spec in group]
+    for name, group in methods.items()
+  }
   sigmas = StyleSigmas.from_style()
   out = {}
   for name, group in methods.items():
     runs = [
-      _run(spec, _schedules_for(spec, schedules), cfg, device, num_envs, seed, progress)
-      for spec in group
+      _run(spec, mine, cfg, device, num_envs, seed, progress)
+      for spec, mine in planned[name]
     ]
     trials = [t for mine, _ in runs for t in mine]
     rollouts = Rollouts.concat([r for _, r in runs])
