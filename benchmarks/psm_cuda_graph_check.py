@@ -63,9 +63,8 @@ def main() -> None:
   env = ManagerBasedRlEnv(cfg, device="cuda")
   state = env.command_manager.get_term("psm")
   worst: dict = {}
-  eager_update = partial(state._step, state._advance_eager)
   eager_match = partial(match_now, state.layout, state.cfg.contact)
-  state._update_all = checked(state._update_all, eager_update, "update", worst)
+  state._update_all = checked(state._update_all, state._update_eager, "update", worst)
   state._match = checked(state._match, eager_match, "gait match", worst)
   gen = torch.Generator(device="cuda").manual_seed(0)
   dim = env.action_manager.total_action_dim

@@ -67,7 +67,7 @@ class StyleStateCfg(CommandTermCfg):
   online errors) and the gait match from CUDA graphs, recorded at their first
   call: one launch each where eager code issues hundreds (the GPU step is
   launch-bound). CUDA devices only; excludes `compile`. A reset's update (some
-  envs) stays eager. Experimental: not yet timed against `compile`."""
+  envs) stays eager. Experimental: not yet run on a GPU."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -144,6 +144,8 @@ class StyleState(CommandTerm):
     self._advance, self._measure, self._match = (
       map(torch.compile, fns) if cfg.compile else fns
     )
+    # Late-bound: a wrapper put on `_advance` after construction (the compile
+    # test's checker) is the one the per-step update calls.
     self._update_all = partial(self._step, lambda *a: self._advance(*a))
     self._update_eager = partial(self._step, self._advance_eager)
     if cfg.cuda_graph:
