@@ -67,7 +67,10 @@ class StyleStateCfg(CommandTermCfg):
   online errors) and the gait match from CUDA graphs, recorded at their first
   call: one launch each where eager code issues hundreds (the GPU step is
   launch-bound). CUDA devices only; excludes `compile`. A reset's update (some
-  envs) stays eager. Experimental: not yet run on a GPU."""
+  envs) stays eager. On an H100 (4096 envs) it equals the eager update to the
+  bit over 45 steps with resets (`benchmarks/psm_cuda_graph_check.py`) and
+  takes PSM/Vanilla iteration time from 1.16 to 1.11 (1.09 with float16).
+  Off by default until a training run has used it."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
