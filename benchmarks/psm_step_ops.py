@@ -9,9 +9,12 @@ Per env step it prints two counts per part: every aten op, nested ones
 included (an op called inside another counts too), and the innermost compute
 ops (non-view, non-allocation aten ops with no such op inside them): about one
 kernel launch each on a GPU. Parts: the whole env step, the StyleState update,
-its predictor call, the gait match (`StyleState._match`: the present's
+its all-env part (what `StyleStateCfg.cuda_graph` records), its predictor call,
+the gait match (`StyleState._match`: the present's
 descriptors measured from simulator state and all gait kernels, once per step
-for all gait rewards) and the reward manager (all terms). Figures only.
+for all gait rewards, also recorded) and the reward manager (all terms). It
+also estimates the launches left outside the two graphs with `cuda_graph`.
+Figures only.
 
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_step_ops.py --num-envs 16
 """
@@ -27,6 +30,7 @@ TASKS = {"vanilla": "G1-Velocity-Vanilla", "psm": "G1-Velocity-PSM"}
 PARTS = {
   "env step": "ops/env_step",
   "StyleState update": "ops/style_update",
+  "  all-env update": "ops/update_all",
   "  predictor call": "ops/predictor",
   "  non-predictor": None,
   "gait match": "ops/match",
@@ -181,6 +185,7 @@ def build(
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")
     state._update_command = wrap(state._update_command, PARTS["StyleState update"])
+    state._update_all = wrap(state._update_all, PARTS["  all-env update"])
     state._match = wrap(state._match, PARTS["gait match"])
     if not cuda_graph:  # recorded in the update's graph: no syncs inside it
       state.predictor = wrap(state.predictor, PARTS["  predictor call"])
@@ -245,6 +250,17 @@ def count_ops(env, steps: int, warmup: int) -> tuple[dict[str, Counter], Counter
   return ops, calls
 
 
+def count_leaves(fn: Callable, key: str, leaves: dict[str, int]) -> Callable:
+  """`fn`, noting how many tensors a call passes: a CUDA graph copies each in."""
+  from torch.utils._pytree import tree_flatten
+
+  def counted(*args):
+    leaves[key] = len(tree_flatten(args)[0])
+    return fn(*args)
+
+  return counted
+
+
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("--num-envs", type=int, default=16)
@@ -257,8 +273,13 @@ def main() -> None:
   torch.set_num_threads(1)
   per_step: dict[str, dict[str, tuple[float, float]]] = {}
   calls: dict[str, Counter] = {}
+  leaves: dict[str, int] = {}
   for key, task in TASKS.items():
     env = build(task, args.num_envs)
+    if key == "psm":
+      state = env.command_manager.get_term("psm")
+      state._update_all = count_leaves(state._update_all, "update", leaves)
+      state._match = count_leaves(state._match, "match", leaves)
     ops, calls[key] = count_ops(env, args.steps, args.warmup)
     env.close()
     per_step[key] = {
@@ -295,6 +316,19 @@ def main() -> None:
   print(
     f"host syncs per env step (nonzero, item, tolist): vanilla {syncs['vanilla']:g}, "
     f"psm {syncs['psm']:g}"
+  )
+  step, update, match = (
+    per_step["psm"][PARTS[k]][1] / n
+    for k in ("env step", "  all-env update", "gait match")
+  )
+  copies = leaves["update"] + leaves["match"]
+  graphed = step - update - match + 2 + copies
+  vanilla = per_step["vanilla"][PARTS["env step"]][1] / n
+  print(
+    f"with StyleStateCfg.cuda_graph (estimate): {graphed:.0f} launches per PSM env "
+    f"step outside the two graphs (compute ops less the recorded ones, plus 2 "
+    f"replays and {copies} argument copies), Vanilla {vanilla:.0f}: "
+    f"{graphed / vanilla:.3f}x"
   )
 
 
