@@ -32,7 +32,6 @@ G1 = RobotSpec(
   upper_body_joints=_WAIST + _side("left", _ARM) + _side("right", _ARM),
   root_body="pelvis",
   foot_sites=("left_foot", "right_foot"),
-  foot_bodies=("left_ankle_roll_link", "right_ankle_roll_link"),
   lr_pairs=(("left_", "right_"),),
   # Roll and yaw axes flip under a sagittal reflection; pitch axes do not.
   negate_under_mirror=("_roll", "_yaw"),

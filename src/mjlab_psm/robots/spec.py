@@ -34,8 +34,6 @@ class RobotSpec:
   root_body: str
   foot_sites: tuple[str, str]
   """(left, right) sites at the sole centre: position and orientation of a foot."""
-  foot_bodies: tuple[str, str]
-  """(left, right) bodies whose subtree is the foot, for contact sensing."""
   lr_pairs: tuple[tuple[str, str], ...]
   """(left, right) substrings that swap under the mirror, e.g. ("left_", "right_")."""
   negate_under_mirror: tuple[str, ...]
