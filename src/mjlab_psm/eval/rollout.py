@@ -87,18 +87,15 @@ class Rollouts:
   @staticmethod
   def concat(parts: Sequence[Rollouts]) -> Rollouts:
     """The trajectories of `parts` in order, zero-padded to the longest."""
+    sizes = [len(p.length) for p in parts]
     steps = max(p.joint_pos.shape[1] for p in parts)
-
-    def cat(key: str) -> np.ndarray:
-      arrays = [getattr(p, key) for p in parts]
-      if arrays[0].ndim > 1:
-        arrays = [
-          np.pad(a, [(0, 0), (0, steps - a.shape[1])] + [(0, 0)] * (a.ndim - 2))
-          for a in arrays
-        ]
-      return np.concatenate(arrays)
-
-    return Rollouts(**{f.name: cat(f.name) for f in fields(Rollouts)})
+    out = _empty(sum(sizes), steps, parts[0].joint_pos.shape[2])
+    start = 0
+    for part, size in zip(parts, sizes, strict=True):
+      logs = {f.name: getattr(part, f.name) for f in fields(Rollouts)}
+      _write(out, slice(start, start + size), logs)
+      start += size
+    return out
 
   def contact(self, rule: ContactRule | None = None) -> np.ndarray:
     """(N, T, 2) foot contacts by the features' kinematic rule (as on clips)."""
@@ -130,14 +127,19 @@ def run_rollouts(
     logs = _run_batch(
       env, policy, [specs[i] for i in batch], seed + bi, fall_height, bar
     )
-    for key, value in logs.items():
-      target = getattr(out, key)
-      if value.ndim == 1:
-        target[batch] = value
-      else:
-        target[batch, : value.shape[1]] = value
+    _write(out, batch, logs)
   bar.close()
   return out
+
+
+def _write(out: Rollouts, rows, logs: dict[str, np.ndarray]) -> None:
+  """Rows `rows` of `out` from per-trajectory logs; steps past theirs stay zero."""
+  for key, value in logs.items():
+    target = getattr(out, key)
+    if value.ndim == 1:
+      target[rows] = value
+    else:
+      target[rows, : value.shape[1]] = value
 
 
 def _empty(num: int, steps: int, joints: int) -> Rollouts:
