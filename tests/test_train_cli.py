@@ -172,6 +172,7 @@ def test_sigterm_saves_the_newest_iteration(tmp_path):
   exe = shutil.which("mjlab-psm")
   assert exe, "the `mjlab-psm` console script is not installed"
   env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  env["PYTHONUNBUFFERED"] = "1"  # see iteration 4 when it is printed
   cmd = [exe, "train", "--task", "G1-Velocity-Vanilla", "--num-envs", "4"]
   cmd += ["--iterations", "1000", "--save-interval", "1000", "--device", "cpu"]
   log = tmp_path / "stdout.log"
@@ -184,7 +185,12 @@ def test_sigterm_saves_the_newest_iteration(tmp_path):
       ]
       time.sleep(0.5)
     proc.send_signal(signal.SIGTERM)
-    assert proc.wait(timeout=300) == 128 + signal.SIGTERM, log.read_text()[-3000:]
+    try:
+      code = proc.wait(timeout=300)
+    except subprocess.TimeoutExpired:
+      proc.kill()
+      pytest.fail("no exit 300 s after SIGTERM:\n" + log.read_text()[-3000:])
+    assert code == 128 + signal.SIGTERM, log.read_text()[-3000:]
   saved = sorted(tmp_path.glob("logs/rsl_rl/*/*/model_*.pt"), key=os.path.getmtime)
   assert [p.name for p in saved[:1]] == ["model_0.pt"]  # the periodic save
   last = torch.load(saved[-1], map_location="cpu", weights_only=False)

@@ -33,28 +33,37 @@ def drop_training_only_commands(onnx_path: Path) -> None:
   onnx.save(model, str(onnx_path))
 
 
-class TrainingStopped(Exception):
-  """SIGTERM arrived during `learn`."""
-
-
-def _stop(signum, frame) -> None:
-  raise TrainingStopped
+class TrainingStopped(BaseException):
+  """SIGTERM arrived during `learn`; a BaseException, like KeyboardInterrupt,
+  so that no library's `except Exception` swallows it."""
 
 
 class SavesWhenStopped(VelocityOnPolicyRunner):
-  """On SIGTERM, save the newest weights, optimiser and step counter as
-  `model_<last finished iteration>.pt` (the name rsl-rl's final save uses),
-  then exit with 143. Python runs the handler between bytecodes, so every
-  tensor is whole; a stop inside a PPO update saves it partly applied."""
+  """On SIGTERM, finish the current iteration, save its weights, optimiser and
+  step counter as `model_<iteration>.pt` (the name rsl-rl's final save uses),
+  then exit with 143.
+
+  The handler only sets a flag; the stop happens right after the iteration is
+  logged. Raising from the handler itself could land inside a finaliser or a
+  library's `except Exception` (mjlab's ONNX export has one), which would
+  swallow the stop and train on; it would also save a half-applied update."""
 
   def learn(self, *args, **kwargs):
     if threading.current_thread() is not threading.main_thread():
       return super().learn(*args, **kwargs)  # signals reach the main thread only
-    previous = signal.signal(signal.SIGTERM, _stop)
+    stop = threading.Event()
+    previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    log = self.logger.log
+
+    def log_then_stop(*log_args, **log_kwargs):
+      log(*log_args, **log_kwargs)
+      if stop.is_set():
+        raise TrainingStopped
+
+    self.logger.log = log_then_stop
     try:
       return super().learn(*args, **kwargs)
     except TrainingStopped:
-      signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second one: still save
       if self.logger.writer is not None:  # the rank that saves
         it = self.current_learning_iteration
         self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
@@ -62,6 +71,7 @@ class SavesWhenStopped(VelocityOnPolicyRunner):
         print(f"stopped by SIGTERM: saved model_{it}.pt", flush=True)
       raise SystemExit(128 + signal.SIGTERM) from None
     finally:
+      self.logger.log = log
       signal.signal(signal.SIGTERM, previous)
 
 
