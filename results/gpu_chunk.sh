@@ -7,7 +7,9 @@
 #   RUNS="vanilla psm tracking_walk1_subject2" bash results/gpu_chunk.sh SECONDS IN_DIR
 #
 # Runs: `vanilla`, `psm`, `tracking_<clip>` (G1-Tracking on IN_DIR/<clip>.csv)
-# and `fullbody_<clip>` (G1-Tracking-FullBody on it).
+# and `fullbody_<clip>` (G1-Tracking-FullBody on it); a `_seed<N>` suffix
+# (`vanilla_seed7`, `psm_seed7`) trains that run with `--seed N` instead of the
+# task's 42 (its own `<run>.pt`; `psm_seed7` forks from `vanilla_seed7`).
 # IN_DIR holds `<run>.pt` from the previous chunk's $OUT (none on the first)
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
@@ -45,14 +47,15 @@ end=$(($(date +%s) + secs))
 export OMP_NUM_THREADS=4
 
 launch() { # run-name task [train args...]
-  local name=$1 task=$2
+  local name=$1 task=$2 seed=()
   shift 2
+  [[ $name == *_seed* ]] && seed=(--seed "${name##*_seed}")
   mkdir -p "$runs/$name"
   (
     cd "$runs/$name" &&
       timeout $((end - $(date +%s))) python3 -m mjlab_psm.cli train --task "$task" \
         --device "$device" --num-envs "$num_envs" --iterations "${ITERATIONS:-5000}" --save-interval "$save" \
-        "$@" >>"$runs/$name/stdout.log" 2>&1
+        "${seed[@]}" "$@" >>"$runs/$name/stdout.log" 2>&1
   ) &
 }
 
@@ -64,13 +67,13 @@ newest() { # newest model_N.pt under a run's logs
     awk -F'model_' '{split($2, a, "."); print a[1], $0}' | sort -n | tail -1 | cut -d' ' -f2
 }
 
-fork_psm_when_ready() {
+fork_psm_when_ready() { # psm-run vanilla-run
   while [ "$(date +%s)" -lt $((end - 60)) ]; do
-    f=$(find "$runs/vanilla/logs" -name "model_$fork.pt" 2>/dev/null | head -1)
+    f=$(find "$runs/$2/logs" -name "model_$fork.pt" 2>/dev/null | head -1)
     if [ -n "$f" ]; then
       sleep 10 # let torch.save finish
-      cp "$f" "$runs/vanilla_$fork.pt" && cp "$f" "$out/vanilla_$fork.pt"
-      launch psm G1-Velocity-PSM --fork-from "$runs/vanilla_$fork.pt" $predictor
+      cp "$f" "$runs/$2_$fork.pt"
+      launch "$1" G1-Velocity-PSM --fork-from "$runs/$2_$fork.pt" $predictor
       wait
       return
     fi
@@ -80,14 +83,15 @@ fork_psm_when_ready() {
 
 for name in $run_names; do
   case $name in
-  vanilla) launch vanilla G1-Velocity-Vanilla $(resume vanilla) ;;
-  psm)
-    if [ -f "$in/psm.pt" ]; then
-      launch psm G1-Velocity-PSM --resume-from "$in/psm.pt" $predictor
-    elif [ -f "$in/vanilla_$fork.pt" ]; then
-      launch psm G1-Velocity-PSM --fork-from "$in/vanilla_$fork.pt" $predictor
+  vanilla | vanilla_seed*) launch "$name" G1-Velocity-Vanilla $(resume "$name") ;;
+  psm | psm_seed*)
+    base=vanilla${name#psm}
+    if [ -f "$in/$name.pt" ]; then
+      launch "$name" G1-Velocity-PSM --resume-from "$in/$name.pt" $predictor
+    elif [ -f "$in/${base}_$fork.pt" ]; then
+      launch "$name" G1-Velocity-PSM --fork-from "$in/${base}_$fork.pt" $predictor
     else
-      fork_psm_when_ready &
+      fork_psm_when_ready "$name" "$base" &
     fi
     ;;
   tracking_* | fullbody_*)
@@ -105,6 +109,8 @@ wait
 for name in $run_names; do
   f=$(newest "$name")
   [ -n "$f" ] && cp "$f" "$out/$name.pt"
+  forked=$(find "$runs/$name/logs" -name "model_$fork.pt" 2>/dev/null | head -1)
+  [[ $name == vanilla* && -n $forked ]] && cp "$forked" "$out/${name}_$fork.pt" # PSM's start
   echo "== $name: ${f:-no checkpoint}"
   grep -E "Learning iteration|Iteration time|Mean reward|Mean episode length" \
     "$runs/$name/stdout.log" 2>/dev/null | tail -4
