@@ -97,3 +97,22 @@ def test_figures_when_every_policy_fell(report, tmp_path):
   only_fallen = {"zero": metrics["policies"]["zero"]}
   paths = write_figures(only_fallen, tmp_path)
   assert paths and all(p.exists() and p.stat().st_size > 0 for p in paths)
+
+
+def test_whiskers_stay_non_negative():
+  """Every plotted figure is non-negative: a wide std must not draw a negative
+  recovery time or fall rate."""
+  import matplotlib.pyplot as plt
+
+  from mjlab_psm.eval.figures import _bars
+
+  fig, ax = plt.subplots()
+  policies = {
+    "a": {"x": {"mean": 0.2, "std": 0.5}},
+    "b": {"x": {"mean": 1.0, "std": 0.1}},
+  }
+  _bars(ax, ["x"], policies, lambda e, g: e[g])
+  lows = [seg[:, 1].min() for c in ax.collections for seg in c.get_segments()]
+  plt.close(fig)
+  assert len(lows) == 2 and min(lows) == pytest.approx(0.0)
+  assert max(lows) == pytest.approx(0.9)

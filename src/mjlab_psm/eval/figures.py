@@ -8,7 +8,8 @@
 - disturbances.png: fall rate and T_vel per disturbance type;
 - push_envelope.png: survival over push direction x impulse, one panel per
   policy on one colour scale (a tracking policy's pushes land along its clip).
-Bars are means, whiskers one standard deviation.
+Bars are means, whiskers one standard deviation (the lower one stops at 0:
+every figure here is non-negative).
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def _bars(
     mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
     std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
     any_positive |= bool(np.any(mean[np.isfinite(mean)] > 0))
-    lower = np.minimum(std, 0.95 * mean) if log else std
+    lower = np.minimum(std, (0.95 if log else 1.0) * mean)
     color = COLORS[k % len(COLORS)]
     bars = ax.bar(
       x,
@@ -178,12 +179,14 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
     groups,
     policies,
     lambda e, g: (entry(e, g) or {}).get("fall_rate"),
-    value_fmt="{:.0f}",
+    value_fmt="{:.2g}",
   )
   axes[0].set_ylabel("fall rate (%)")
-  axes[0].set_ylim(0, 105)
+  # Fall rates of a few per cent are the result: scale to them, not to 100 %.
+  axes[0].set_ylim(0, min(105.0, max(10.0, 1.25 * _whisker_top(axes[0]))))
   _bars(axes[1], groups, policies, lambda e, g: (entry(e, g) or {}).get("t_vel"))
   axes[1].set_ylabel("T_vel (s), recovered events")
+  axes[1].set_ylim(0, 1.3 * _whisker_top(axes[1]))  # room for the labels
   width = 0.8 / max(len(policies), 1)
   for k, e in enumerate(policies.values()):
     for i, g in enumerate(groups):
@@ -193,10 +196,12 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
           f"{d['recovered']}/{d['disturbances']}",
           (i + (k - (len(policies) - 1) / 2) * width, 1),
           xycoords=("data", "axes fraction"),
-          xytext=(0, -10),
+          xytext=(0, -3),
           textcoords="offset points",
           ha="center",
-          fontsize=7,
+          va="top",
+          rotation=90,
+          fontsize=6,
         )
   axes[0].legend(loc="upper right", fontsize=8)
   axes[0].set_title("Falls ('all': share of disturbed rollouts)")
@@ -205,6 +210,14 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
   fig.savefig(path, dpi=120)
   plt.close(fig)
   return path
+
+
+def _whisker_top(ax) -> float:
+  """The highest bar top or upper whisker on `ax` (1 where nothing is drawn)."""
+  tops = [b.get_height() for b in ax.patches]
+  tops += [y for line in ax.lines for y in np.atleast_1d(line.get_ydata())]
+  tops = [float(t) for t in tops if np.isfinite(t)]
+  return max(tops, default=0.0) or 1.0
 
 
 def _envelope(policies: dict[str, dict], path: Path) -> Path:
