@@ -4,8 +4,11 @@
 
 Each EVENTS_DIR is searched recursively; chunks of one run (resumed from each
 other) are joined by iteration, a later chunk winning where they overlap.
-Writes OUT_DIR/training_curves.csv and OUT_DIR/training_curves.png (dotted:
-where a resumed chunk starts, its episode statistics briefly biased low).
+Writes OUT_DIR/training_curves.csv (every point) and
+OUT_DIR/training_curves.png (dotted: where a resumed chunk starts). A resumed
+chunk starts from fresh resets, so for its first BIASED_ITERS iterations the
+episode statistics average only episodes cut short (no full 20 s episode has
+ended yet); the plot draws those iterations faintly instead of as a crash.
 """
 
 from __future__ import annotations
@@ -28,6 +31,9 @@ TAGS = {
   "Metrics/psm/upper_body_rmse": "upper-body RMSE to the forecast (rad)",
   "Curriculum/style/lambda_upper": "style weight lambda_up",
 }
+EPISODE_TAGS = ("Train/mean_episode_length", "Train/mean_reward")
+BIASED_ITERS = 42
+"""A 1000-step episode takes 1000 / 24 PPO iterations to end."""
 
 
 def read_run(folder: Path) -> tuple[dict[str, dict[int, float]], list[int]]:
@@ -68,7 +74,15 @@ def main(out: Path, runs: dict[str, Path]) -> None:
     for k, (name, (series, starts)) in enumerate(data.items()):
       points = series[tag]
       its = sorted(points)
-      ax.plot(its, [points[i] for i in its], label=name, lw=1.2, color=f"C{k}")
+      values = [points[i] for i in its]
+      biased = [
+        tag in EPISODE_TAGS and any(0 <= i - s < BIASED_ITERS for s in starts)
+        for i in its
+      ]
+      if any(biased):
+        ax.plot(its, values, lw=0.6, color=f"C{k}", alpha=0.25)
+      clean = [float("nan") if b else v for v, b in zip(values, biased, strict=True)]
+      ax.plot(its, clean, label=name, lw=1.2, color=f"C{k}")
       for it in starts if points else ():
         ax.axvline(it, color=f"C{k}", ls=":", lw=0.8)
     ax.set_xlabel("PPO iteration")
