@@ -171,6 +171,8 @@ def train(args: Train) -> None:
 
 def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
   """An .npz of windows as is, or windows built from a directory of clips."""
+  if not source.exists():
+    raise FileNotFoundError(f"{source}: no such windows file (.npz) or clips directory")
   return source if source.is_file() else _windows_from_clips(source, names, exclude)
 
 

@@ -103,3 +103,18 @@ def test_eval_cli_asks_for_training_data_it_cannot_find(
   assert ex.value.code == 1
   err = capsys.readouterr().err
   assert "lacks the predictor's training clips" in err and "--train-data" in err
+
+
+def test_predictor_cli_names_a_missing_data_path(tmp_path, capsys):
+  from mjlab_psm.cli import main
+
+  missing = tmp_path / "train8.npz"
+  for argv in (
+    ["predictor", "train", "--data", str(missing), "--out", str(tmp_path / "out")],
+    ["predictor", "eval", "--clips", str(missing)],
+  ):
+    with pytest.raises(SystemExit) as ex:
+      main(argv)
+    assert ex.value.code == 1
+    assert f"{missing}: no such windows file" in capsys.readouterr().err
+  assert not (tmp_path / "out").exists()
