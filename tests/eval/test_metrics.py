@@ -48,7 +48,25 @@ def test_stats():
   assert stat([]) == {"mean": None, "std": None, "n": 0}
   flags = np.array([True, False, True, True])
   replica = np.array([0, 0, 1, 1])
-  assert rate_stat(flags, replica) == {"mean": 75.0, "std": 25.0, "n": 4}
+  rate = rate_stat(flags, replica)
+  assert {k: rate[k] for k in ("mean", "std", "n", "count")} == {
+    "mean": 75.0,
+    "std": 25.0,
+    "n": 4,
+    "count": 3,
+  }
+  # Wilson's interval, by its formula: (p + z^2/2n +- z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)
+  z, n, p = 1.959964, 4, 0.75
+  half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+  centre = p + z**2 / (2 * n)
+  expected = [
+    100 * (centre - half) / (1 + z**2 / n),
+    100 * (centre + half) / (1 + z**2 / n),
+  ]
+  np.testing.assert_allclose(rate["ci95"], expected, rtol=1e-5)
+  assert rate_stat(np.zeros(0, bool), np.zeros(0))["ci95"] is None
+  # No falls in 68 rollouts still allows up to ~5 %.
+  assert 5.0 < rate_stat(np.zeros(68, bool), np.zeros(68))["ci95"][1] < 5.5
 
 
 def test_clip_replayed_as_a_rollout_matches_its_reference(shared_clips_dir):

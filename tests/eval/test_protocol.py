@@ -88,7 +88,9 @@ def test_measure(measured):
   assert m["upper_body_dtw"]["n"] == 2 and m["gait_dtw"]["n"] == 2
   assert m["velocity_rmse"] == {"mean": 0.0, "std": 0.0, "n": 4}
   assert m["nominal_fall_rate"]["mean"] == 0.0
-  assert m["fall_rate"] == {"mean": 25.0, "std": 25.0, "n": 4}
+  rate = m["fall_rate"]
+  assert (rate["mean"], rate["std"], rate["n"], rate["count"]) == (25.0, 25.0, 4, 1)
+  assert rate["ci95"][0] < 25.0 < rate["ci95"][1]
   assert m["t_vel"]["mean"] == pytest.approx(0.4) and m["t_vel"]["n"] == 3
   assert (m["recovered"], m["censored"], m["fell"]) == (3, 0, 1)
   assert set(m["per_scenario"]) == {"clip/turn", "scripted/forward"}

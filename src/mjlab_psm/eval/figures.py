@@ -8,8 +8,8 @@
 - disturbances.png: fall rate and T_vel per disturbance type;
 - push_envelope.png: survival over push direction x impulse, one panel per
   policy on one colour scale (a tracking policy's pushes land along its clip).
-Bars are means, whiskers one standard deviation (the lower one stops at 0:
-every figure here is non-negative).
+Bars are means; whiskers one standard deviation (the lower one stops at 0:
+every figure here is non-negative), or for rates their Wilson 95 % interval.
 """
 
 from __future__ import annotations
@@ -45,8 +45,9 @@ def _bars(
   log: bool = False,
   value_fmt: str | None = None,
 ):
-  """Grouped bars of get(policy entry, group) -> {"mean", "std"} or None ("n/a");
-  `value_fmt` also prints each mean above its bar."""
+  """Grouped bars of get(policy entry, group) -> {"mean", "std"[, "ci95"]} or
+  None ("n/a"); whiskers span "ci95" where given, else one std. `value_fmt`
+  also prints each mean above its bar."""
   width = 0.8 / max(len(policies), 1)
   any_positive = False
   for k, (name, entry) in enumerate(policies.items()):
@@ -55,13 +56,17 @@ def _bars(
     mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
     std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
     any_positive |= bool(np.any(mean[np.isfinite(mean)] > 0))
+    upper = std.copy()
+    for i, s in enumerate(stats):
+      if s.get("ci95") is not None:
+        std[i], upper[i] = mean[i] - s["ci95"][0], s["ci95"][1] - mean[i]
     lower = np.minimum(std, (0.95 if log else 1.0) * mean)
     color = COLORS[k % len(COLORS)]
     bars = ax.bar(
       x,
       mean,
       width,
-      yerr=np.stack([np.nan_to_num(lower), std]),
+      yerr=np.stack([np.nan_to_num(lower), np.maximum(upper, 0.0)]),
       capsize=2,
       color=color,
       label=name,
@@ -141,7 +146,7 @@ def _per_clip(policies: dict[str, dict], path: Path) -> Path:
     ("upper_body_dtw", "upper-body DTW (log)", True),
     ("gait_dtw", "gait DTW (log)", True),
     ("velocity_rmse", "velocity RMSE (m/s)", False),
-    ("fall_rate", "disturbed falls (%)", False),
+    ("fall_rate", "disturbed falls (%, 95 % interval)", False),
   )
   width = max(3.2, 0.9 * len(clips) + 1.6)
   fig, axes = plt.subplots(1, len(panels), figsize=(width * len(panels), 3.6))
@@ -155,6 +160,8 @@ def _per_clip(policies: dict[str, dict], path: Path) -> Path:
       value_fmt="{:.2g}" if key == "fall_rate" else None,  # a 0 reads as 0
     )
     ax.set_title(label, fontsize=9)
+    if key == "fall_rate":
+      _scale_rates(ax)
   handles, labels = axes[0].get_legend_handles_labels()
   fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
   fig.suptitle("Per source clip: nominal rollouts (falls: disturbed)", fontsize=10)
@@ -182,8 +189,7 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
     value_fmt="{:.2g}",
   )
   axes[0].set_ylabel("fall rate (%)")
-  # Fall rates of a few per cent are the result: scale to them, not to 100 %.
-  axes[0].set_ylim(0, min(105.0, max(10.0, 1.25 * _whisker_top(axes[0]))))
+  _scale_rates(axes[0])
   _bars(axes[1], groups, policies, lambda e, g: (entry(e, g) or {}).get("t_vel"))
   axes[1].set_ylabel("T_vel (s), recovered events")
   axes[1].set_ylim(0, 1.3 * _whisker_top(axes[1]))  # room for the labels
@@ -204,12 +210,20 @@ def _disturbances(policies: dict[str, dict], path: Path) -> Path:
           fontsize=6,
         )
   axes[0].legend(loc="upper right", fontsize=8)
-  axes[0].set_title("Falls ('all': share of disturbed rollouts)")
+  axes[0].set_title(
+    "Falls ('all': share of disturbed rollouts; whiskers: Wilson 95 % interval)"
+  )
   axes[1].set_title("Recovery time (labels: recovered / events)")
   fig.tight_layout()
   fig.savefig(path, dpi=120)
   plt.close(fig)
   return path
+
+
+def _scale_rates(ax) -> None:
+  """Fall rates of a few per cent are the result: scale the axis to them (and
+  their labels, printed above the whiskers), not to 100 %."""
+  ax.set_ylim(0, min(105.0, max(10.0, 1.25 * _whisker_top(ax))))
 
 
 def _whisker_top(ax) -> float:

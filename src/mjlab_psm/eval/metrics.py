@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from scipy.stats import binomtest
 
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.rollout import Rollouts
@@ -128,12 +129,19 @@ def stat(values: Iterable[float]) -> dict[str, float | int | None]:
   return {"mean": float(x.mean()), "std": float(x.std()), "n": int(x.size)}
 
 
-def rate_stat(flags: np.ndarray, replica: np.ndarray) -> dict[str, float | int | None]:
-  """Percentage of True flags: mean +- std over replicas (seeds) of each one's rate."""
+def rate_stat(flags: np.ndarray, replica: np.ndarray) -> dict:
+  """Percentage of True flags: mean +- std over replicas (seeds) of each one's
+  rate, the pooled count of True flags, and its Wilson 95 % interval (%).
+
+  With a few dozen rollouts the std over two replicas says little: 3 falls
+  in 68 and 1 in 68 have overlapping intervals (1.5-12.2 % and 0.3-7.9 %).
+  """
   flags = np.asarray(flags, dtype=bool)
   if flags.size == 0:
-    return {"mean": None, "std": None, "n": 0}
+    return {"mean": None, "std": None, "n": 0, "count": 0, "ci95": None}
   rates = [100.0 * flags[replica == s].mean() for s in np.unique(replica)]
   out = stat(rates)
-  out["n"] = int(flags.size)
+  count = int(flags.sum())
+  ci = binomtest(count, int(flags.size)).proportion_ci(0.95, method="wilson")
+  out.update(n=int(flags.size), count=count, ci95=[100.0 * ci.low, 100.0 * ci.high])
   return out

@@ -4,7 +4,8 @@ Writes into `out`: metrics.json, report.md (tables) and the figures of
 `mjlab_psm.eval.figures`. metrics.json is {"protocol": settings, "policies":
 {name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
 measured), over trajectories and replicas, except rates, whose mean and std
-are over replicas of each replica's rate. A tracking policy (TASK@CLIP) runs
+are over replicas of each replica's rate, with "count" (of all "n") and
+"ci95" (Wilson 95 % interval, %) pooled over replicas. A tracking policy (TASK@CLIP) runs
 its clip's windows only (`protocol` module doc), so its entry has no scripted
 scenarios and fewer trajectories. An entry holds:
 - upper_body_dtw, gait_dtw: nominal clip trajectories that did not fall;
@@ -232,6 +233,14 @@ def _pm(s: dict | None, digits: int = 3) -> str:
   return f"{s['mean']:.{digits}f} ± {s['std']:.{digits}f}"
 
 
+def _rate(s: dict | None) -> str:
+  """A rate's replica mean +- std, then its pooled count and Wilson 95 % CI."""
+  if not s or s.get("mean") is None:
+    return "n/a"
+  low, high = s["ci95"]
+  return f"{_pm(s, 1)} ({s['count']}/{s['n']}; {low:.1f}-{high:.1f})"
+
+
 def _group_rows(pol: dict, field: str) -> list[str]:
   """Table rows of a "per_scenario" or "per_clip" breakdown, key by key."""
   keys = sorted({k for e in pol.values() for k in e.get(field, {})})
@@ -254,7 +263,9 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "squared error per frame along the best alignment (1 = about one sigma), clip "
     "schedules only. Fall rate: disturbed rollouts (pushes of "
     f"{p['push_impulse']:g} N s and a kick). T_vel: time until the planar velocity "
-    f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s."
+    f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s. "
+    "Rates: mean ± std over replicas; in the overall and per-disturbance tables "
+    "also (count/total; Wilson 95 % interval, %) over all rollouts or events."
     + (TRACKING_NOTE if any(e.get("clip") for e in pol.values()) else ""),
     "",
     "| policy | task | upper-body DTW | gait DTW | velocity RMSE (m/s) "
@@ -265,8 +276,8 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     task = e["task"] + (f"@{e['clip']}" if e.get("clip") else "")
     lines.append(
       f"| {name} | {task} | {_pm(e['upper_body_dtw'])} | {_pm(e['gait_dtw'])} "
-      f"| {_pm(e['velocity_rmse'])} | {_pm(e['fall_rate'], 1)} "
-      f"| {_pm(e['nominal_fall_rate'], 1)} | {_pm(e['t_vel'], 2)} "
+      f"| {_pm(e['velocity_rmse'])} | {_rate(e['fall_rate'])} "
+      f"| {_rate(e['nominal_fall_rate'])} | {_pm(e['t_vel'], 2)} "
       f"| {e['recovered']} / {e['censored']} / {e['fell']} |"
     )
   lines += [
@@ -299,7 +310,7 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
   kinds = list(dict.fromkeys(k for e in pol.values() for k in e["per_disturbance"]))
   for k, name, x in _breakdown(pol, "per_disturbance", kinds):
     lines.append(
-      f"| {k} | {name} | {x['disturbances']} | {_pm(x['fall_rate'], 1)} "
+      f"| {k} | {name} | {x['disturbances']} | {_rate(x['fall_rate'])} "
       f"| {_pm(x['t_vel'], 2)} | {_pm(x['post_disturbance_velocity_error'])} "
       f"| {x['recovered']} / {x['censored']} / {x['fell']} |"
     )
