@@ -71,7 +71,7 @@ class SavesWhenStopped(VelocityOnPolicyRunner):
         print(f"stopped by SIGTERM: saved model_{it}.pt", flush=True)
       raise SystemExit(128 + signal.SIGTERM) from None
     finally:
-      self.logger.log = log
+      del self.logger.log  # the class's method again
       signal.signal(signal.SIGTERM, previous)
 
 
