@@ -56,17 +56,17 @@ def _bars(
     mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
     std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
     any_positive |= bool(np.any(mean[np.isfinite(mean)] > 0))
-    upper = std.copy()
+    below, above = std.copy(), std.copy()
     for i, s in enumerate(stats):
       if s.get("ci95") is not None:
-        std[i], upper[i] = mean[i] - s["ci95"][0], s["ci95"][1] - mean[i]
-    lower = np.minimum(std, (0.95 if log else 1.0) * mean)
+        below[i], above[i] = mean[i] - s["ci95"][0], s["ci95"][1] - mean[i]
+    below = np.minimum(below, (0.95 if log else 1.0) * mean)
     color = COLORS[k % len(COLORS)]
     bars = ax.bar(
       x,
       mean,
       width,
-      yerr=np.stack([np.nan_to_num(lower), np.maximum(upper, 0.0)]),
+      yerr=np.stack([np.nan_to_num(below), np.maximum(above, 0.0)]),
       capsize=2,
       color=color,
       label=name,

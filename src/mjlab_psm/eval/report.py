@@ -5,9 +5,9 @@ Writes into `out`: metrics.json, report.md (tables) and the figures of
 {name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
 measured), over trajectories and replicas, except rates, whose mean and std
 are over replicas of each replica's rate, with "count" (of all "n") and
-"ci95" (Wilson 95 % interval, %) pooled over replicas. A tracking policy (TASK@CLIP) runs
-its clip's windows only (`protocol` module doc), so its entry has no scripted
-scenarios and fewer trajectories. An entry holds:
+"ci95" (Wilson 95 % interval, %) pooled over replicas. A tracking policy
+(TASK@CLIP) runs its clip's windows only (`protocol` module doc), so its entry
+has no scripted scenarios and fewer trajectories. An entry holds:
 - upper_body_dtw, gait_dtw: nominal clip trajectories that did not fall;
 - velocity_rmse (m/s, planar), yaw_rate_rmse: nominal trajectories, idem;
 - fall_rate (%): disturbed trajectories; nominal_fall_rate: nominal ones;
