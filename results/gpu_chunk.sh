@@ -14,7 +14,7 @@
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
 # Runs on one GPU share it (98 % busy with two), so list only those that
-# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK and ITERATIONS
+# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK, RUNS_DIR and ITERATIONS
 # (per run and chunk, default 5000: until the time is up) override the
 # defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4 SAVE_INTERVAL=1 FORK=3).
 # When the time is up, `timeout` sends SIGTERM and each run saves the
@@ -41,7 +41,7 @@ out=${OUT:-/tmp/out}
 fork=${FORK:-300}
 device=${DEVICE:-cuda} num_envs=${NUM_ENVS:-4096} save=${SAVE_INTERVAL:-25}
 run_names=${RUNS:-vanilla psm tracking_walk1_subject2}
-runs=/tmp/runs
+runs=${RUNS_DIR:-/tmp/runs} # where the runs train (a fresh machine's /tmp)
 mkdir -p "$runs" "$out"
 end=$(($(date +%s) + secs))
 export OMP_NUM_THREADS=4
