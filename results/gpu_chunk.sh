@@ -109,8 +109,10 @@ wait
 for name in $run_names; do
   f=$(newest "$name")
   [ -n "$f" ] && cp "$f" "$out/$name.pt"
-  forked=$(find "$runs/$name/logs" -name "model_$fork.pt" 2>/dev/null | head -1)
-  [[ $name == vanilla* && -n $forked ]] && cp "$forked" "$out/${name}_$fork.pt" # PSM's start
+  if [[ $name == vanilla* ]]; then # bring back PSM's start once this run passed it
+    forked=$(find "$runs/$name/logs" -name "model_$fork.pt" 2>/dev/null | head -1)
+    [ -n "$forked" ] && cp "$forked" "$out/${name}_$fork.pt"
+  fi
   echo "== $name: ${f:-no checkpoint}"
   grep -E "Learning iteration|Iteration time|Mean reward|Mean episode length" \
     "$runs/$name/stdout.log" 2>/dev/null | tail -4
