@@ -169,21 +169,27 @@ def test_exports_the_validation_best_weights(dataset, tmp_path, short_cfg):
 
 
 def test_resume_keeps_the_best_so_far(dataset, tmp_path, short_cfg):
-  # The best of this schedule is update 50 (see the test above): a resume that
-  # forgot it would pick 60.
+  # Which update validates best depends on the CPU's float rounding, so the
+  # checkpoint is given a best no later update can beat (loss 0): a resume
+  # that forgot it would export update 60's weights.
   cfg = short_cfg(updates=60, select_every=10, lr=0.03)
-  straight = train(dataset, tmp_path / "straight", cfg, progress=False)
   half = train(
     dataset, tmp_path / "half", dataclasses.replace(cfg, updates=50), progress=False
   )
+  state = torch.load(half.checkpoint_path, weights_only=True)
+  planted = {**state["best"], "loss": 0.0}
+  assert planted["step"] <= 50
+  torch.save({**state, "best": planted}, tmp_path / "planted.pt")
   resumed = train(
-    dataset, tmp_path / "resumed", cfg, resume=half.checkpoint_path, progress=False
+    dataset, tmp_path / "resumed", cfg, resume=tmp_path / "planted.pt", progress=False
   )
-  assert resumed.selected_step == straight.selected_step == 50
-  a = torch.load(straight.checkpoint_path, weights_only=True)["best"]
-  b = torch.load(resumed.checkpoint_path, weights_only=True)["best"]
-  assert a["loss"] == b["loss"]
-  _assert_equal_states(a["model"], b["model"])
+  assert resumed.step == 60
+  assert resumed.selected_step == planted["step"]
+  best = torch.load(resumed.checkpoint_path, weights_only=True)["best"]
+  assert best["loss"] == 0.0
+  _assert_equal_states(best["model"], planted["model"])
+  exported = torch.jit.load(str(resumed.predictor_path)).state_dict()
+  _assert_equal_states({k: exported[k] for k in planted["model"]}, planted["model"])
 
 
 def test_mirror_augmentation_makes_the_model_symmetric(
