@@ -1,0 +1,111 @@
+"""Plot what the upper-body DTW figures summarise: the policies' arms on one
+held-out clip window, beside the clip's own.
+
+Every policy runs the window's nominal trial of the evaluation protocol (the
+clip's velocity schedule after the 1 s warm-up, no pushes; a tracking policy
+follows its clip over the same frames), one env on the CPU, and a few arm
+joints are drawn against the retargeted clip over the first seconds.
+
+  python results/plot_arm_swing.py ../shared/data/lafan1_g1_walk \
+    --policy vanilla=G1-Velocity-Vanilla:results/policies/vanilla.pt \
+    --policy psm=G1-Velocity-PSM:results/policies/psm.pt \
+    --policy tracking=G1-Tracking@walk1_subject2:results/policies/tracking_walk1_subject2.pt \
+    --out results/arm_swing_walk1_subject2.png
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_rollouts
+from mjlab_psm.eval.env import eval_env_cfg
+from mjlab_psm.eval.protocol import plan
+from mjlab_psm.eval.report import load_schedules
+from mjlab_psm.features.layout import FPS
+from mjlab_psm.robots import G1
+
+JOINTS = (
+  "left_shoulder_pitch_joint",
+  "right_shoulder_pitch_joint",
+  "left_elbow_joint",
+  "waist_yaw_joint",
+)
+
+
+def arm_track(spec: PolicySpec, schedule, cfg: ProtocolCfg) -> np.ndarray:
+  """(T, J) joint angles (robot-spec order) of `spec`'s nominal trial of
+  `schedule`, warm-up left out."""
+  clip = schedule.clip_file if spec.clip else None
+  trial = next(
+    t
+    for t in plan([schedule], cfg, eval_env_cfg(spec.task, 1, 0, clip)[1])
+    if t.group == "nominal"
+  )
+  env = EvalEnv(spec.task, 1, "cpu", 0, clip=clip)
+  try:
+    rollouts = run_rollouts(env, load_policy(spec, env), [trial.spec])
+  finally:
+    env.close()
+  if rollouts.fell[0]:
+    print(f"{spec.name}: fell at step {rollouts.fall_step[0]}")
+  return rollouts.joint_pos[0, round(cfg.warmup_s * FPS) :]
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("clips", type=Path, help="directory of clips (or one clip file)")
+  ap.add_argument("--clip", default="walk1_subject2", help="clip stem")
+  ap.add_argument("--window", type=int, default=0, help="which forward window")
+  ap.add_argument("--policy", action="append", required=True, help="as in eval")
+  ap.add_argument("--seconds", type=float, default=5.0)
+  ap.add_argument("--out", type=Path, required=True)
+  args = ap.parse_args()
+
+  schedules = [
+    s
+    for s in load_schedules(args.clips, [args.clip], 10.0, None, False)
+    if s.kind == "forward"
+  ]
+  if not 0 <= args.window < len(schedules):
+    raise SystemExit(
+      f"--window {args.window}: {args.clip} has {len(schedules)} forward windows"
+    )
+  schedule = schedules[args.window]
+  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
+  upper = G1.upper_body_joints
+  steps = round(args.seconds * FPS)
+  t = np.arange(steps) / FPS
+  tracks = {}
+  for text in args.policy:
+    spec = PolicySpec.parse(text)
+    tracks[spec.name] = arm_track(spec, schedule, cfg)[:steps]
+
+  fig, axes = plt.subplots(len(JOINTS), 1, figsize=(8, 2.0 * len(JOINTS)), sharex=True)
+  for ax, joint in zip(axes, JOINTS, strict=True):
+    ref = schedule.reference[:steps, upper.index(joint)]
+    ax.plot(t[: len(ref)], ref, "k--", lw=2, label=f"clip ({args.clip})")
+    for name, q in tracks.items():
+      ax.plot(t[: len(q)], q[:, G1.joint_names.index(joint)], lw=1.4, label=name)
+    ax.set_ylabel(f"{joint.removesuffix('_joint')}\n(rad)", fontsize=8)
+    ax.grid(alpha=0.3)
+  axes[0].legend(fontsize=8, ncol=len(tracks) + 1, loc="upper right")
+  axes[0].set_title(
+    f"{schedule.name}: {schedule.source}, nominal trial (no pushes)", fontsize=9
+  )
+  axes[-1].set_xlabel("time after the 1 s warm-up (s)")
+  fig.tight_layout()
+  args.out.parent.mkdir(parents=True, exist_ok=True)
+  fig.savefig(args.out, dpi=120)
+  print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+  main()
