@@ -4,7 +4,9 @@ held-out clip window, beside the clip's own.
 Every policy runs the window's nominal trial of the evaluation protocol (the
 clip's velocity schedule after the 1 s warm-up, no pushes; a tracking policy
 follows its clip over the same frames), one env on the CPU, and a few arm
-joints are drawn against the retargeted clip over the first seconds.
+joints are drawn against the retargeted clip over the first seconds; for a
+PSM policy also its style target (the predictor's forecast from the robot's
+own leg history and command, which its reward matches).
 
   python results/plot_arm_swing.py ../shared/data/lafan1_g1_walk \
     --policy vanilla=G1-Velocity-Vanilla:results/policies/vanilla.pt \
@@ -38,11 +40,15 @@ JOINTS = (
   "left_elbow_joint",
   "waist_yaw_joint",
 )
+STATE = "psm"  # the StyleState command term of the PSM tasks
 
 
-def arm_track(spec: PolicySpec, schedule, cfg: ProtocolCfg) -> np.ndarray:
+def arm_track(
+  spec: PolicySpec, schedule, cfg: ProtocolCfg
+) -> tuple[np.ndarray, np.ndarray | None]:
   """(T, J) joint angles (robot-spec order) of `spec`'s nominal trial of
-  `schedule`, warm-up left out."""
+  `schedule`, and (T, 17) the style target its task's `StyleState` set at
+  each step (None without one), warm-up left out."""
   clip = schedule.clip_file if spec.clip else None
   trial = next(
     t
@@ -50,13 +56,28 @@ def arm_track(spec: PolicySpec, schedule, cfg: ProtocolCfg) -> np.ndarray:
     if t.group == "nominal"
   )
   env = EvalEnv(spec.task, 1, "cpu", 0, clip=clip)
+  targets = []
+  if STATE in env.env.command_manager.active_terms:
+    state = env.env.command_manager.get_term(STATE)
+    advance = state.compute
+
+    def recorded(*args, **kwargs):
+      # The target for step k is set when step k-1's commands are computed.
+      targets.append(state.command[0, : state.layout.num_upper].clone())
+      advance(*args, **kwargs)
+
+    state.compute = recorded
   try:
     rollouts = run_rollouts(env, load_policy(spec, env), [trial.spec])
   finally:
     env.close()
   if rollouts.fell[0]:
     print(f"{spec.name}: fell at step {rollouts.fall_step[0]}")
-  return rollouts.joint_pos[0, round(cfg.warmup_s * FPS) :]
+  warm, steps = round(cfg.warmup_s * FPS), rollouts.joint_pos.shape[1]
+  # The reset before the first step computes commands once more: the last
+  # `steps` targets are those of the steps.
+  target = np.stack([t.numpy() for t in targets[-steps:]])[warm:] if targets else None
+  return rollouts.joint_pos[0, warm:], target
 
 
 def main() -> None:
@@ -83,20 +104,29 @@ def main() -> None:
   upper = G1.upper_body_joints
   steps = round(args.seconds * FPS)
   t = np.arange(steps) / FPS
-  tracks = {}
+  tracks, targets = {}, {}
   for text in args.policy:
     spec = PolicySpec.parse(text)
-    tracks[spec.name] = arm_track(spec, schedule, cfg)[:steps]
+    q, target = arm_track(spec, schedule, cfg)
+    tracks[spec.name] = q[:steps]
+    if target is not None:
+      targets[spec.name] = target[:steps]
 
   fig, axes = plt.subplots(len(JOINTS), 1, figsize=(8, 2.0 * len(JOINTS)), sharex=True)
   for ax, joint in zip(axes, JOINTS, strict=True):
     ref = schedule.reference[:steps, upper.index(joint)]
     ax.plot(t[: len(ref)], ref, "k--", lw=2, label=f"clip ({args.clip})")
-    for name, q in tracks.items():
-      ax.plot(t[: len(q)], q[:, G1.joint_names.index(joint)], lw=1.4, label=name)
+    for i, (name, q) in enumerate(tracks.items()):
+      color = f"C{i}"
+      q = q[:, G1.joint_names.index(joint)]
+      ax.plot(t[: len(q)], q, color=color, lw=1.4, label=name)
+      if name in targets:
+        target = targets[name][:, upper.index(joint)]
+        ax.plot(t[: len(target)], target, ":", color=color, lw=1.4,
+                label=f"{name}'s style target")  # fmt: skip
     ax.set_ylabel(f"{joint.removesuffix('_joint')}\n(rad)", fontsize=8)
     ax.grid(alpha=0.3)
-  axes[0].legend(fontsize=8, ncol=len(tracks) + 1, loc="upper right")
+  axes[0].legend(fontsize=7, ncol=3, loc="upper right")
   axes[0].set_title(
     f"{schedule.name}: {schedule.source}, nominal trial (no pushes)", fontsize=9
   )
