@@ -1,0 +1,138 @@
+"""Which of the predictor's inputs makes PSM's style target still?
+
+A PSM policy walks a held-out clip window's velocity schedule (the harness's
+nominal trial, one env on the CPU) while its `StyleState`'s predictor inputs
+are recorded every step: the 25-step history (hip/knee angles, root-frame
+feet, yaw-frame twist) and the command cues. The clip's own inputs over the
+same window come from the offline features. The predictor is then run on
+both, and on each with one input group swapped for the other's, and the
+table gives the standard deviation of a few arm joints' step-0 forecast over
+the window: the group whose swap moves the forecast's swing is the one the
+predictor reads the swing from.
+
+  python results/forecast_inputs.py ../shared/data/lafan1_g1_walk \
+    --policy results/policies/psm.pt
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+import torch
+from plot_arm_swing import STATE
+
+from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_rollouts
+from mjlab_psm.eval.env import eval_env_cfg
+from mjlab_psm.eval.protocol import plan
+from mjlab_psm.eval.report import load_schedules
+from mjlab_psm.features.gait import ContactRule
+from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
+from mjlab_psm.features.offline import clip_features, windows
+from mjlab_psm.motion import WalkingFilterCfg, load_clip
+from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.resample import resample
+from mjlab_psm.motion.walking import located_walking_segments
+from mjlab_psm.robots import G1
+
+JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
+
+
+def robot_inputs(policy: str, schedule, cfg: ProtocolCfg):
+  """(history (T, 25, H), cues (T, C)) of a PSM policy's nominal trial, warm-up
+  left out, and its predictor."""
+  spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
+  trial = next(
+    t
+    for t in plan([schedule], cfg, eval_env_cfg(spec.task, 1, 0)[1])
+    if t.group == "nominal"
+  )
+  env = EvalEnv(spec.task, 1, "cpu", 0)
+  state = env.env.command_manager.get_term(STATE)
+  records, advance = [], state.compute
+
+  def recorded(*args, **kwargs):
+    advance(*args, **kwargs)
+    records.append((state.history[0].clone(), state.cues[0].clone()))
+
+  state.compute = recorded
+  try:
+    rollouts = run_rollouts(env, load_policy(spec, env), [trial.spec])
+  finally:
+    env.close()
+  if rollouts.fell[0]:
+    raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
+  steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * FPS)
+  history, cues = (torch.stack(x) for x in zip(*records[-steps:], strict=True))
+  return history[warm:], cues[warm:], state.predictor, state.layout
+
+
+def clip_inputs(schedule, layout: FeatureLayout, steps: int):
+  """(history, cues, skipped) of the clip over the window's frames, from the
+  features; the first `skipped` frames have less than a full history."""
+  clip = resample(load_clip(schedule.clip_file), FPS)
+  kin = RobotKinematics(G1)
+  for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
+    first = schedule.start_frame - start - HISTORY_LEN + 1  # window ending there
+    end = schedule.start_frame + steps
+    if start <= schedule.start_frame and start + seg.num_frames >= end:
+      feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
+      history, cues, _ = windows(feats, horizon=1)
+      skipped = max(0, -first)
+      rows = slice(first + skipped, first + steps)
+      return history[rows], cues[rows], skipped
+  raise SystemExit(f"{schedule.name}: no walking segment holds the window")
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("clips", type=Path)
+  ap.add_argument("--clip", default="walk1_subject2")
+  ap.add_argument("--policy", required=True, help="a G1-Velocity-PSM checkpoint")
+  args = ap.parse_args()
+
+  schedule = next(
+    s
+    for s in load_schedules(args.clips, [args.clip], 10.0, None, False)
+    if s.kind == "forward"
+  )
+  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
+  r_hist, r_cues, predictor, layout = robot_inputs(args.policy, schedule, cfg)
+  c_hist, c_cues, skipped = clip_inputs(schedule, layout, len(r_hist))
+  r_hist, r_cues = r_hist[skipped:], r_cues[skipped:]
+  n = min(len(r_hist), len(c_hist))
+  robot = (r_hist[:n].float(), r_cues[:n].float())
+  clip = (torch.as_tensor(c_hist[:n]).float(), torch.as_tensor(c_cues[:n]).float())
+  names = layout.history_names
+  groups = {
+    "hip/knee angles": [i for i, x in enumerate(names) if x.endswith("_joint")],
+    "root-frame feet": [i for i, x in enumerate(names) if "_foot_" in x],
+    "twist": [i for i, x in enumerate(names) if x.startswith("root_")],
+  }
+  cols = [G1.upper_body_joints.index(j) for j in JOINTS]
+
+  def swing(history, cues) -> str:
+    with torch.no_grad():
+      forecast = predictor(history, cues)[:, 0].numpy()
+    return " / ".join(f"{s:.3f}" for s in forecast[:, cols].std(0))
+
+  print(f"{n} windows of {schedule.name}; forecast std (rad), left / right")
+  print("shoulder pitch, left elbow\n")
+  print(
+    "| inputs | robot's, with this group from the clip | clip's, with it from the robot |"
+  )
+  print("| --- | --- | --- |")
+  print(f"| none swapped | {swing(*robot)} | {swing(*clip)} |")
+  for label, idx in groups.items():
+    mixed = []
+    for base, other in ((robot, clip), (clip, robot)):
+      history = base[0].clone()
+      history[..., idx] = other[0][..., idx]
+      mixed.append(swing(history, base[1]))
+    print(f"| {label} | {mixed[0]} | {mixed[1]} |")
+  print(f"| command cues | {swing(robot[0], clip[1])} | {swing(clip[0], robot[1])} |")
+
+
+if __name__ == "__main__":
+  main()
