@@ -110,6 +110,7 @@ def main() -> None:
     "root-frame feet": [i for i, x in enumerate(names) if "_foot_" in x],
     "twist": [i for i, x in enumerate(names) if x.startswith("root_")],
   }
+  groups["feet + twist"] = groups["root-frame feet"] + groups["twist"]
   cols = [G1.upper_body_joints.index(j) for j in JOINTS]
 
   def swing(history, cues) -> str:
