@@ -21,11 +21,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import torch
-from plot_arm_swing import STATE
+from plot_arm_swing import nominal_rollout
 
-from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_rollouts
-from mjlab_psm.eval.env import eval_env_cfg
-from mjlab_psm.eval.protocol import plan
+from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
@@ -41,26 +39,11 @@ JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow
 
 def robot_inputs(policy: str, schedule, cfg: ProtocolCfg):
   """(history (T, 25, H), cues (T, C)) of a PSM policy's nominal trial, warm-up
-  left out, and its predictor."""
+  left out, and its predictor and feature layout."""
   spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
-  trial = next(
-    t
-    for t in plan([schedule], cfg, eval_env_cfg(spec.task, 1, 0)[1])
-    if t.group == "nominal"
+  rollouts, records, state = nominal_rollout(
+    spec, schedule, cfg, lambda s: (s.history[0].clone(), s.cues[0].clone())
   )
-  env = EvalEnv(spec.task, 1, "cpu", 0)
-  state = env.env.command_manager.get_term(STATE)
-  records, advance = [], state.compute
-
-  def recorded(*args, **kwargs):
-    advance(*args, **kwargs)
-    records.append((state.history[0].clone(), state.cues[0].clone()))
-
-  state.compute = recorded
-  try:
-    rollouts = run_rollouts(env, load_policy(spec, env), [trial.spec])
-  finally:
-    env.close()
   if rollouts.fell[0]:
     raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
   steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * FPS)

@@ -18,6 +18,7 @@ own leg history and command, which its reward matches).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -31,7 +32,9 @@ from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_ro
 from mjlab_psm.eval.env import eval_env_cfg
 from mjlab_psm.eval.protocol import plan
 from mjlab_psm.eval.report import load_schedules
+from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.features.layout import FPS
+from mjlab_psm.mdp.style_state import StyleState
 from mjlab_psm.robots import G1
 
 JOINTS = (
@@ -43,12 +46,12 @@ JOINTS = (
 STATE = "psm"  # the StyleState command term of the PSM tasks
 
 
-def arm_track(
-  spec: PolicySpec, schedule, cfg: ProtocolCfg
-) -> tuple[np.ndarray, np.ndarray | None]:
-  """(T, J) joint angles (robot-spec order) of `spec`'s nominal trial of
-  `schedule`, and (T, 17) the style target its task's `StyleState` set at
-  each step (None without one), warm-up left out."""
+def nominal_rollout(
+  spec: PolicySpec, schedule, cfg: ProtocolCfg, record: Callable | None = None
+) -> tuple[Rollouts, list, StyleState | None]:
+  """`spec`'s nominal trial of `schedule` (one env on the CPU), and, where its
+  task has a `StyleState`, `record(state)` after each of the state's updates
+  (the reset before the first step updates it once more than the steps)."""
   clip = schedule.clip_file if spec.clip else None
   trial = next(
     t
@@ -56,28 +59,39 @@ def arm_track(
     if t.group == "nominal"
   )
   env = EvalEnv(spec.task, 1, "cpu", 0, clip=clip)
-  targets = []
-  if STATE in env.env.command_manager.active_terms:
+  records, state = [], None
+  if record is not None and STATE in env.env.command_manager.active_terms:
     state = env.env.command_manager.get_term(STATE)
     advance = state.compute
 
     def recorded(*args, **kwargs):
-      # The target for step k is set when step k-1's commands are computed.
-      targets.append(state.command[0, : state.layout.num_upper].clone())
       advance(*args, **kwargs)
+      records.append(record(state))
 
     state.compute = recorded
   try:
     rollouts = run_rollouts(env, load_policy(spec, env), [trial.spec])
   finally:
     env.close()
+  return rollouts, records, state
+
+
+def arm_track(
+  spec: PolicySpec, schedule, cfg: ProtocolCfg
+) -> tuple[np.ndarray, np.ndarray | None]:
+  """(T, J) joint angles (robot-spec order) of `spec`'s nominal trial of
+  `schedule`, and (T, 17) the style target its task's `StyleState` set at
+  each step (None without one), warm-up left out."""
+  rollouts, targets, _ = nominal_rollout(
+    spec, schedule, cfg, lambda s: s.command[0, : s.layout.num_upper].clone()
+  )
   if rollouts.fell[0]:
     print(f"{spec.name}: fell at step {rollouts.fall_step[0]}")
   warm, steps = round(cfg.warmup_s * FPS), rollouts.joint_pos.shape[1]
-  # The reset before the first step computes commands once more: the last
-  # `steps` targets are those of the steps.
-  target = np.stack([t.numpy() for t in targets[-steps:]])[warm:] if targets else None
-  return rollouts.joint_pos[0, warm:], target
+  # The target in force at a step is the one its previous update set: all
+  # but the last update's, the reset's first.
+  target = np.stack([t.numpy() for t in targets[-steps - 1 : -1]]) if targets else None
+  return rollouts.joint_pos[0, warm:], None if target is None else target[warm:]
 
 
 def main() -> None:
