@@ -20,6 +20,7 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import torch
 from plot_arm_swing import nominal_rollout
 
@@ -38,22 +39,25 @@ JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow
 
 
 def robot_inputs(policy: str, schedule, cfg: ProtocolCfg):
-  """(history (T, 25, H), cues (T, C)) of a PSM policy's nominal trial, warm-up
-  left out, and its predictor and feature layout."""
+  """(history (T, 25, H), cues (T, C), measured (T, 25), target (T, 25)) of a
+  PSM policy's nominal trial, warm-up left out, and its predictor and layout."""
   spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
-  rollouts, records, state = nominal_rollout(
-    spec, schedule, cfg, lambda s: (s.history[0].clone(), s.cues[0].clone())
-  )
+
+  def record(s):
+    return tuple(x[0].clone() for x in (s.history, s.cues, s.measured, s.command))
+
+  rollouts, records, state = nominal_rollout(spec, schedule, cfg, record)
   if rollouts.fell[0]:
     raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
   steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * FPS)
-  history, cues = (torch.stack(x) for x in zip(*records[-steps:], strict=True))
-  return history[warm:], cues[warm:], state.predictor, state.layout
+  arrays = (torch.stack(x)[warm:] for x in zip(*records[-steps:], strict=True))
+  return (*arrays, state.predictor, state.layout)
 
 
 def clip_inputs(schedule, layout: FeatureLayout, steps: int):
-  """(history, cues, skipped) of the clip over the window's frames, from the
-  features; the first `skipped` frames have less than a full history."""
+  """(history, cues, next-step targets, skipped) of the clip over the
+  window's frames, from the features; the first `skipped` frames have less
+  than a full history."""
   clip = resample(load_clip(schedule.clip_file), FPS)
   kin = RobotKinematics(G1)
   for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
@@ -61,10 +65,10 @@ def clip_inputs(schedule, layout: FeatureLayout, steps: int):
     end = schedule.start_frame + steps
     if start <= schedule.start_frame and start + seg.num_frames >= end:
       feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
-      history, cues, _ = windows(feats, horizon=1)
+      history, cues, targets = windows(feats, horizon=1)
       skipped = max(0, -first)
       rows = slice(first + skipped, first + steps)
-      return history[rows], cues[rows], skipped
+      return history[rows], cues[rows], targets[rows, 0], skipped
   raise SystemExit(f"{schedule.name}: no walking segment holds the window")
 
 
@@ -81,9 +85,12 @@ def main() -> None:
     if s.kind == "forward"
   )
   cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
-  r_hist, r_cues, predictor, layout = robot_inputs(args.policy, schedule, cfg)
-  c_hist, c_cues, skipped = clip_inputs(schedule, layout, len(r_hist))
+  r_hist, r_cues, measured, target, predictor, layout = robot_inputs(
+    args.policy, schedule, cfg
+  )
+  c_hist, c_cues, c_target, skipped = clip_inputs(schedule, layout, len(r_hist))
   r_hist, r_cues = r_hist[skipped:], r_cues[skipped:]
+  measured, target = measured[skipped:], target[skipped:]
   n = min(len(r_hist), len(c_hist))
   robot = (r_hist[:n].float(), r_cues[:n].float())
   clip = (torch.as_tensor(c_hist[:n]).float(), torch.as_tensor(c_cues[:n]).float())
@@ -116,6 +123,40 @@ def main() -> None:
       mixed.append(swing(history, base[1]))
     print(f"| {label} | {mixed[0]} | {mixed[1]} |")
   print(f"| command cues | {swing(robot[0], clip[1])} | {swing(clip[0], robot[1])} |")
+  channel_table(names, robot[0][:, -1].numpy(), clip[0][:, -1].numpy())
+  with torch.no_grad():
+    from_clip = predictor(*clip)[:, 0]
+  gait = slice(layout.num_upper, None)
+  gait_table(
+    layout.target_names[gait],
+    [x[:n, gait] for x in (measured, target, from_clip, torch.as_tensor(c_target))],
+  )
+
+
+def dominant_hz(x: np.ndarray) -> float:
+  """Frequency of the largest non-constant Fourier component of a 50 Hz series."""
+  power = np.abs(np.fft.rfft(x - x.mean()))[1:]
+  return float(np.fft.rfftfreq(len(x), 1.0 / FPS)[1:][power.argmax()])
+
+
+def channel_table(names, robot: np.ndarray, clip: np.ndarray) -> None:
+  print("\nhistory channels over the window (newest step of each history)\n")
+  print("| channel | mean robot / clip | std robot / clip | dominant Hz robot / clip |")
+  print("| --- | --- | --- | --- |")
+  for i, name in enumerate(names):
+    r, c = robot[:, i], clip[:, i]
+    print(
+      f"| {name} | {r.mean():.3f} / {c.mean():.3f} | {r.std():.3f} / {c.std():.3f}"
+      f" | {dominant_hz(r):.2f} / {dominant_hz(c):.2f} |"
+    )
+
+
+def gait_table(names, series) -> None:
+  print("\ngait descriptors, mean over the window\n")
+  print("| descriptor | robot measured | its target | forecast from clip | clip |")
+  print("| --- | --- | --- | --- | --- |")
+  for i, name in enumerate(names):
+    print(f"| {name} | " + " | ".join(f"{x[:, i].mean():.3f}" for x in series) + " |")
 
 
 if __name__ == "__main__":

@@ -33,7 +33,9 @@
 # to write model_FORK.pt. PSM_PREDICTOR (a path) gives PSM runs that predictor
 # instead of the bundled one: results/'s `psm_v1` run was trained on
 # results/policies/predictor_g1_v1.pt and continues only on it (`psm`: the
-# bundled one, no PSM_PREDICTOR).
+# bundled one, no PSM_PREDICTOR). PSM_ARGS adds train arguments to PSM runs,
+# e.g. `RUNS=psm_steplen PSM_ARGS="--reward-weight style_step_length 1.0"`
+# continues IN_DIR/psm_steplen.pt (a copy of psm.pt) with a stronger pull.
 set -uo pipefail
 secs=$1
 in=$(realpath "$2")
@@ -60,7 +62,7 @@ launch() { # run-name task [train args...]
 }
 
 resume() { [ -f "$in/$1.pt" ] && echo "--resume-from $in/$1.pt" || true; }
-predictor=${PSM_PREDICTOR:+--predictor $(realpath "$PSM_PREDICTOR")}
+predictor="${PSM_PREDICTOR:+--predictor $(realpath "$PSM_PREDICTOR")} ${PSM_ARGS:-}"
 
 newest() { # newest model_N.pt under a run's logs
   find "$runs/$1/logs" -name 'model_*.pt' 2>/dev/null |
@@ -84,7 +86,7 @@ fork_psm_when_ready() { # psm-run vanilla-run
 for name in $run_names; do
   case $name in
   vanilla | vanilla_seed*) launch "$name" G1-Velocity-Vanilla $(resume "$name") ;;
-  psm | psm_seed*)
+  psm | psm_*)
     base=vanilla${name#psm}
     if [ -f "$in/$name.pt" ]; then
       launch "$name" G1-Velocity-PSM --resume-from "$in/$name.pt" $predictor

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
@@ -91,6 +91,10 @@ class Train:
   """PPO and environment seed (default: the task's)."""
   save_interval: int | None = None
   """Iterations between checkpoints (default: the task's)."""
+  reward_weight: dict[str, float] = field(default_factory=dict)
+  """Full-strength weights of reward terms by name, e.g. `--reward-weight
+  style_step_length 1.0`; the style curriculum ramps to these (for other
+  overrides use `mjlab train TASK --env....`)."""
 
 
 def _stage_checkpoint(
@@ -127,12 +131,14 @@ def _style_target_inputs(env_cfg, task: str) -> int:
   return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
 
 
-def train(args: Train) -> None:
+def train_config(args: Train):
+  """mjlab's TrainConfig for `args` (a resumed or forked checkpoint staged
+  under `args.log_root`)."""
   if args.device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
   from dataclasses import replace
 
-  from mjlab.scripts.train import TrainConfig, launch_training
+  from mjlab.scripts.train import TrainConfig
   from mjlab.tasks.registry import list_tasks
 
   if args.task not in list_tasks():
@@ -144,6 +150,14 @@ def train(args: Train) -> None:
     cfg.agent.seed = args.seed  # mjlab seeds the env from it
   if args.save_interval is not None:
     cfg.agent.save_interval = args.save_interval
+  unknown = sorted(set(args.reward_weight) - set(cfg.env.rewards))
+  if unknown:
+    raise ValueError(
+      f"--reward-weight: task {args.task!r} has no reward term {unknown}; "
+      f"known: {', '.join(cfg.env.rewards)}"
+    )
+  for name, weight in args.reward_weight.items():
+    cfg.env.rewards[name].weight = weight
   if args.motion_file is not None:
     from mjlab_psm.tasks.tracking import use_clip
 
@@ -166,7 +180,13 @@ def train(args: Train) -> None:
       checkpoint,
     )
   gpu_ids = None if args.device == "cpu" else [0]
-  launch_training(args.task, replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids))
+  return replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids)
+
+
+def train(args: Train) -> None:
+  from mjlab.scripts.train import launch_training
+
+  launch_training(args.task, train_config(args))
 
 
 def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):

@@ -1,6 +1,7 @@
 """PSM's hyper-parameters are overridable from mjlab's train CLI (tyro)."""
 
 import mjlab
+import pytest
 import tyro
 from mjlab.scripts.train import TrainConfig
 
@@ -28,3 +29,18 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
   assert env.commands["psm"].compile is True
   assert env.commands["psm"].predictor_dtype == "float16"
   assert env.commands["psm"].cuda_graph is True
+
+
+def test_reward_weight_flag_of_the_train_command():
+  from mjlab_psm.cli import Train, train_config
+
+  args = tyro.cli(
+    Train, args=["--reward-weight", "style_step_length", "1.0", "pose", "0.2"]
+  )
+  env = train_config(args).env
+  assert env.rewards["style_step_length"].weight == 1.0
+  assert env.rewards["pose"].weight == 0.2
+  assert env.rewards["style_step_width"].weight == 0.25  # the others as configured
+  vanilla = Train(task="G1-Velocity-Vanilla", reward_weight={"style_step_length": 1.0})
+  with pytest.raises(ValueError, match="no reward term"):
+    train_config(vanilla)
