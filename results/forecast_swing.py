@@ -7,7 +7,9 @@ root's horizontal displacement divided by the factor; the stance feet then
 slide, which the predictor's root-frame inputs do not see) and with its leg
 joints' excursions about their mean scaled by `--leg-amplitude`; the table
 gives the standard deviation of the step-0 forecast of a few arm joints over
-the clip's walking frames (`style_ceiling.forecast_track`).
+the clip's walking frames, and the mean step length measured on the changed
+clip beside the one the predictor forecasts from it (PSM's gait target pulls
+the robot from the first towards the second).
 
   python results/forecast_swing.py ../shared/data/lafan1_g1_walk/walk1_subject2.csv \
     ../shared/data/lafan1_g1_walk/walk3_subject2.csv --cadence 1 1.5 2.5 \
@@ -21,14 +23,16 @@ import itertools
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-from style_ceiling import forecast_track
+import torch
 
+from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.features.offline import clip_features, windows
 from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.motion import Clip, load_clip
+from mjlab_psm.motion import Clip, WalkingFilterCfg, load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
+from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
 
 JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
@@ -46,6 +50,19 @@ def warped(clip: Clip, cadence: float, leg_amplitude: float) -> Clip:
   return replace(clip, fps=clip.fps * cadence, root_pos=root, joint_pos=joints)
 
 
+def forecast_and_targets(clip: Clip, predictor, layout, kin):
+  """(N, 25) step-0 forecast and (N, 25) next-step targets over the walking
+  windows of `clip` (50 Hz), as the predictor sees them in training."""
+  forecasts, targets = [], []
+  for _, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
+    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
+    history, command, target = windows(feats, horizon=1)
+    with torch.no_grad():
+      forecasts.append(predictor(history, command)[:, 0])
+    targets.append(target[:, 0])
+  return torch.cat(forecasts).numpy(), torch.cat(targets).numpy()
+
+
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("clips", type=Path, nargs="+")
@@ -57,18 +74,22 @@ def main() -> None:
   layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
   predictor = load_style_predictor(args.predictor, layout, "cpu")  # "": bundled
   cols = [G1.upper_body_joints.index(j) for j in JOINTS]
+  step = layout.target_names.index("step_length")
   names = " / ".join(j.removesuffix("_joint") for j in JOINTS)
-  print(f"| clip | cadence | leg amplitude | frames | forecast std (rad): {names} |")
-  print("| --- | --- | --- | --- | --- |")
+  print(
+    f"| clip | cadence | leg amplitude | frames | forecast std (rad): {names} "
+    "| step length (m): measured / forecast |"
+  )
+  print("| --- | --- | --- | --- | --- | --- |")
   for file in args.clips:
     clip = load_clip(file)
     for c, a in itertools.product(args.cadence, args.leg_amplitude):
-      forecast = forecast_track(
+      forecast, target = forecast_and_targets(
         resample(warped(clip, c, a), FPS), predictor, layout, kin
       )
-      valid = ~np.isnan(forecast[:, 0])
-      std = " / ".join(f"{s:.3f}" for s in forecast[valid][:, cols].std(0))
-      print(f"| {clip.name} | x{c:g} | x{a:g} | {valid.sum()} | {std} |")
+      std = " / ".join(f"{s:.3f}" for s in forecast[:, cols].std(0))
+      steps = f"{target[:, step].mean():.3f} / {forecast[:, step].mean():.3f}"
+      print(f"| {clip.name} | x{c:g} | x{a:g} | {len(forecast)} | {std} | {steps} |")
 
 
 if __name__ == "__main__":
