@@ -7,11 +7,14 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import tyro
 
 from mjlab_psm.motion.clip import ClipError
+
+if TYPE_CHECKING:
+  from mjlab.scripts.train import TrainConfig
 
 
 @dataclass
@@ -131,7 +134,7 @@ def _style_target_inputs(env_cfg, task: str) -> int:
   return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
 
 
-def train_config(args: Train):
+def train_config(args: Train) -> TrainConfig:
   """mjlab's TrainConfig for `args` (a resumed or forked checkpoint staged
   under `args.log_root`)."""
   if args.device == "cpu":
