@@ -58,17 +58,22 @@ def clip_inputs(schedule, layout: FeatureLayout, steps: int):
   """(history, cues, next-step targets, skipped) of the clip over the
   window's frames, from the features; the first `skipped` frames have less
   than a full history."""
+  start, seg = window_segment(schedule, steps)
+  first = schedule.start_frame - start - HISTORY_LEN + 1  # window ending there
+  feats = clip_features(seg, RobotKinematics(G1).forward(seg), layout, ContactRule())
+  history, cues, targets = windows(feats, horizon=1)
+  skipped = max(0, -first)
+  rows = slice(first + skipped, first + steps)
+  return history[rows], cues[rows], targets[rows, 0], skipped
+
+
+def window_segment(schedule, steps: int):
+  """(first frame, segment) of the walking segment of the schedule's clip
+  (50 Hz) that holds its window's `steps` frames."""
   clip = resample(load_clip(schedule.clip_file), FPS)
-  kin = RobotKinematics(G1)
   for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
-    first = schedule.start_frame - start - HISTORY_LEN + 1  # window ending there
-    end = schedule.start_frame + steps
-    if start <= schedule.start_frame and start + seg.num_frames >= end:
-      feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
-      history, cues, targets = windows(feats, horizon=1)
-      skipped = max(0, -first)
-      rows = slice(first + skipped, first + steps)
-      return history[rows], cues[rows], targets[rows, 0], skipped
+    if start <= schedule.start_frame <= start + seg.num_frames - steps:
+      return start, seg
   raise SystemExit(f"{schedule.name}: no walking segment holds the window")
 
 

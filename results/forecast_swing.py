@@ -9,7 +9,7 @@ joints' excursions about their mean scaled by `--leg-amplitude`; the table
 gives the standard deviation of the step-0 forecast of a few arm joints over
 the clip's walking frames, and the mean step length measured on the changed
 clip beside the one the predictor forecasts from it (PSM's gait target pulls
-the robot from the first towards the second).
+the robot from the first towards the second); `style_ceiling.segment_forecasts`.
 
   python results/forecast_swing.py ../shared/data/lafan1_g1_walk/walk1_subject2.csv \
     ../shared/data/lafan1_g1_walk/walk3_subject2.csv --cadence 1 1.5 2.5 \
@@ -23,16 +23,14 @@ import itertools
 from dataclasses import replace
 from pathlib import Path
 
-import torch
+import numpy as np
+from style_ceiling import segment_forecasts
 
-from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, FeatureLayout
-from mjlab_psm.features.offline import clip_features, windows
 from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.motion import Clip, WalkingFilterCfg, load_clip
+from mjlab_psm.motion import Clip, load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
-from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
 
 JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
@@ -48,19 +46,6 @@ def warped(clip: Clip, cadence: float, leg_amplitude: float) -> Clip:
   mean = joints[:, legs].mean(0)
   joints[:, legs] = mean + leg_amplitude * (joints[:, legs] - mean)
   return replace(clip, fps=clip.fps * cadence, root_pos=root, joint_pos=joints)
-
-
-def forecast_and_targets(clip: Clip, predictor, layout, kin):
-  """(N, 25) step-0 forecast and (N, 25) next-step targets over the walking
-  windows of `clip` (50 Hz), as the predictor sees them in training."""
-  forecasts, targets = [], []
-  for _, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
-    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
-    history, command, target = windows(feats, horizon=1)
-    with torch.no_grad():
-      forecasts.append(predictor(history, command)[:, 0])
-    targets.append(target[:, 0])
-  return torch.cat(forecasts).numpy(), torch.cat(targets).numpy()
 
 
 def main() -> None:
@@ -84,9 +69,11 @@ def main() -> None:
   for file in args.clips:
     clip = load_clip(file)
     for c, a in itertools.product(args.cadence, args.leg_amplitude):
-      forecast, target = forecast_and_targets(
+      segments = segment_forecasts(
         resample(warped(clip, c, a), FPS), predictor, layout, kin
       )
+      _, forecasts, targets = zip(*segments, strict=True)
+      forecast, target = np.concatenate(forecasts), np.concatenate(targets)
       std = " / ".join(f"{s:.3f}" for s in forecast[:, cols].std(0))
       steps = f"{target[:, step].mean():.3f} / {forecast[:, step].mean():.3f}"
       print(f"| {clip.name} | x{c:g} | x{a:g} | {len(forecast)} | {std} | {steps} |")

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from forecast_inputs import window_segment
 from plot_arm_swing import nominal_rollout
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
@@ -33,9 +34,6 @@ from mjlab_psm.eval.env import EvalEnv
 from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.layout import FPS
 from mjlab_psm.mdp.replay import ClipReplay
-from mjlab_psm.motion import WalkingFilterCfg, load_clip
-from mjlab_psm.motion.resample import resample
-from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
 
 TASK = "G1-Velocity-PSM"
@@ -49,13 +47,8 @@ def step_rewards(env) -> dict[str, float]:
 
 def replay_rewards(schedule, steps: int) -> list[dict[str, float]]:
   """Per-step rewards of the clip's own motion over the window."""
-  clip = resample(load_clip(schedule.clip_file), FPS)
-  for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
-    first = schedule.start_frame - start
-    if 0 <= first and first + steps <= seg.num_frames:
-      break
-  else:
-    raise SystemExit(f"{schedule.name}: no walking segment holds the window")
+  start, seg = window_segment(schedule, steps)
+  first = schedule.start_frame - start
   env = EvalEnv(TASK, 1, "cpu", 0)
   try:
     env.env.reset()
@@ -70,7 +63,6 @@ def replay_rewards(schedule, steps: int) -> list[dict[str, float]]:
       mj.reward_manager.compute(dt=mj.step_dt)
       rows.append(step_rewards(mj))
       mj.command_manager.compute(dt=mj.step_dt)  # the style state's history
-      env.set_command(twist[k : k + 1])
     return rows
   finally:
     env.close()

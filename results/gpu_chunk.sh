@@ -62,7 +62,7 @@ launch() { # run-name task [train args...]
 }
 
 resume() { [ -f "$in/$1.pt" ] && echo "--resume-from $in/$1.pt" || true; }
-predictor="${PSM_PREDICTOR:+--predictor $(realpath "$PSM_PREDICTOR")} ${PSM_ARGS:-}"
+psm_args="${PSM_PREDICTOR:+--predictor $(realpath "$PSM_PREDICTOR")} ${PSM_ARGS:-}"
 
 newest() { # newest model_N.pt under a run's logs
   find "$runs/$1/logs" -name 'model_*.pt' 2>/dev/null |
@@ -75,7 +75,7 @@ fork_psm_when_ready() { # psm-run vanilla-run
     if [ -n "$f" ]; then
       sleep 10 # let torch.save finish
       cp "$f" "$runs/$2_$fork.pt"
-      launch "$1" G1-Velocity-PSM --fork-from "$runs/$2_$fork.pt" $predictor
+      launch "$1" G1-Velocity-PSM --fork-from "$runs/$2_$fork.pt" $psm_args
       wait
       return
     fi
@@ -89,9 +89,9 @@ for name in $run_names; do
   psm | psm_*)
     base=vanilla${name#psm}
     if [ -f "$in/$name.pt" ]; then
-      launch "$name" G1-Velocity-PSM --resume-from "$in/$name.pt" $predictor
+      launch "$name" G1-Velocity-PSM --resume-from "$in/$name.pt" $psm_args
     elif [ -f "$in/${base}_$fork.pt" ]; then
-      launch "$name" G1-Velocity-PSM --fork-from "$in/${base}_$fork.pt" $predictor
+      launch "$name" G1-Velocity-PSM --fork-from "$in/${base}_$fork.pt" $psm_args
     else
       fork_psm_when_ready "$name" "$base" &
     fi

@@ -44,19 +44,25 @@ from mjlab_psm.robots import G1
 HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
 
+def segment_forecasts(clip, predictor, layout, kin):
+  """Per walking segment of `clip` (50 Hz): (first forecast frame, (N, 25)
+  step-0 forecasts, (N, 25) next-step targets), windows as in training."""
+  for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
+    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
+    history, command, target = windows(feats, horizon=1)
+    with torch.no_grad():
+      forecast = predictor(history, command)[:, 0].numpy()
+    # History ending at frame t forecasts frame t + 1.
+    yield start + HISTORY_LEN, forecast, target[:, 0].numpy()
+
+
 def forecast_track(clip, predictor, layout, kin) -> np.ndarray:
   """(T, 17) step-0 forecast of the upper body at every frame of `clip`, NaN
   outside walking segments and where the segment has < 25 frames of history."""
   n_up = len(G1.upper_body_joints)
   out = np.full((clip.num_frames, n_up), np.nan)
-  for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
-    feats = clip_features(seg, kin.forward(seg), layout, ContactRule())
-    history, command, _ = windows(feats, horizon=1)
-    with torch.no_grad():
-      forecast = predictor(history, command)[:, 0, :n_up].numpy()
-    # History ending at frame t forecasts frame t + 1.
-    first = start + HISTORY_LEN
-    out[first : first + len(forecast)] = forecast
+  for first, forecast, _ in segment_forecasts(clip, predictor, layout, kin):
+    out[first : first + len(forecast)] = forecast[:, :n_up]
   return out
 
 
