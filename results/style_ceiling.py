@@ -35,7 +35,7 @@ from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
 from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.motion import WalkingFilterCfg, load_clip
+from mjlab_psm.motion import WalkingFilterCfg, load_clips
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
@@ -85,7 +85,8 @@ def main() -> None:
   mean = predictor.target_mean[:n_up].numpy().astype(np.float64)
   default = default_pose(G1.upper_body_joints)
   sigma = StyleSigmas.from_style().upper
-  clips = [resample(load_clip(args.clips / f"{c}.csv"), FPS) for c in args.clip_names]
+  found = {c.name: c for c in load_clips(args.clips)}
+  clips = [resample(found[c], FPS) for c in args.clip_names]
   tracks = {c.name: forecast_track(c, predictor, layout, kin) for c in clips}
   names = ("default pose", "training mean", "forecast", "mean + true swing")
   scores: dict[str, list[float]] = {name: [] for name in names}

@@ -67,6 +67,45 @@ def data_build(args: DataBuild) -> None:
 
 
 @dataclass
+class DataClearContacts:
+  """Move clips' arms out of the robot's body (a wrist in a hip, say) and write
+  them as npz (`mjlab_psm.motion.clearance`)."""
+
+  clips: Path
+  """Directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz)."""
+  out: Path
+  """Output directory: <clip name>.npz at 50 Hz, for every command that reads
+  clips (data build, predictor train, eval, G1-Tracking's --motion-file)."""
+  clearance: float = 0.01
+  """Distance (m) kept between any two of the robot's collision geoms."""
+
+
+def data_clear_contacts(args: DataClearContacts) -> None:
+  from mjlab_psm.motion import load_clips, write_tracking_npz
+  from mjlab_psm.motion.clearance import (
+    ClearanceCfg,
+    ClearanceReport,
+    clear_self_contacts,
+  )
+  from mjlab_psm.robots import G1
+
+  clips = load_clips(args.clips)
+  if args.out.resolve() == args.clips.resolve():
+    raise ValueError(f"{args.out}: --out must not be the --clips directory")
+  args.out.mkdir(parents=True, exist_ok=True)
+  rows = []
+  for clip in clips:
+    cleared, report = clear_self_contacts(
+      clip, G1, ClearanceCfg(clearance=args.clearance)
+    )
+    write_tracking_npz(cleared, args.out / f"{clip.name}.npz", G1)
+    rows.append(report.row())
+  print(ClearanceReport.header())
+  print("\n".join(rows))
+  print(f"wrote {len(clips)} clips to {args.out}")
+
+
+@dataclass
 class Train:
   """Train a policy with mjlab (default: a short CPU run of G1-Velocity-PSM)."""
 
@@ -414,6 +453,7 @@ COMMANDS: dict[str, tuple[type, Callable]] = {
   "train": (Train, train),
   "export": (Export, export),
   "data build": (DataBuild, data_build),
+  "data clear-contacts": (DataClearContacts, data_clear_contacts),
   "predictor train": (PredictorTrain, predictor_train),
   "predictor eval": (PredictorEval, predictor_eval),
   "eval": (Eval, eval_policies),

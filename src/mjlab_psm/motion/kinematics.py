@@ -13,7 +13,8 @@ from mjlab_psm.motion.clip import Clip
 from mjlab_psm.robots import RobotSpec
 
 
-def _load(path: str):
+def load_factory(path: str):
+  """The function a spec's 'module:function' string names."""
   module, func = path.split(":")
   return getattr(importlib.import_module(module), func)
 
@@ -38,7 +39,7 @@ class RobotKinematics:
 
   def __init__(self, robot: RobotSpec):
     self.robot = robot
-    self.model: mujoco.MjModel = _load(robot.mjspec_factory)().compile()
+    self.model: mujoco.MjModel = load_factory(robot.mjspec_factory)().compile()
     self.data = mujoco.MjData(self.model)
     self._qpos_adr = np.array(
       [self.model.joint(n).qposadr[0] for n in robot.joint_names], dtype=int

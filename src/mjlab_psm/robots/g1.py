@@ -38,4 +38,6 @@ G1 = RobotSpec(
   default_height=0.78,
   mjspec_factory="mjlab.asset_zoo.robots.unitree_g1.g1_constants:get_spec",
   entity_cfg_factory="mjlab.asset_zoo.robots:get_g1_robot_cfg",
+  clearance_joints=_side("left", _ARM) + _side("right", _ARM),
+  clearance_preferred=_side("left", _ARM[1:2]) + _side("right", _ARM[1:2]),
 )

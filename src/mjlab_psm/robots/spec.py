@@ -44,6 +44,12 @@ class RobotSpec:
   """'module:function' returning the robot's `mujoco.MjSpec` (for kinematics)."""
   entity_cfg_factory: str
   """'module:function' returning mjlab's `EntityCfg` for the robot."""
+  clearance_joints: tuple[str, ...] = ()
+  """Joints `motion.clearance` may move to take a clip's bodies out of each
+  other: the arms, not the legs (they are the gait the predictor reads)."""
+  clearance_preferred: tuple[str, ...] = ()
+  """Of `clearance_joints`, those that move a limb away from the body
+  (shoulder roll): cheaper to move, so an arm clears the hip and keeps its swing."""
 
   def index(self, names: tuple[str, ...]) -> list[int]:
     """Indices of `names` within `joint_names`; raises on unknown names."""

@@ -1,0 +1,69 @@
+"""How often PSM's style target puts the G1's arms into its body.
+
+The target is the predictor's step-0 forecast of the upper body. Driven by a
+clip's own legs and twist (as in `style_ceiling.py`), the forecast replaces the
+clip's upper body in its walking frames, and `motion.clearance`'s collision
+check (the task's collision geoms) counts the frames where an arm body
+interpenetrates another body; the clip's own pose is counted beside it. A
+target in contact is one r_up pays for and `self_collisions` charges.
+
+  python results/forecast_contacts.py ../shared/data/lafan1_g1_walk \\
+    --predictor bundled --predictor cleared=.work/pred_clear/predictor.pt
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from style_ceiling import HELD_OUT, forecast_track
+
+from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.motion import load_clips
+from mjlab_psm.motion.clearance import arm_contact_frames
+from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.resample import resample
+from mjlab_psm.robots import G1
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("clips", type=Path)
+  ap.add_argument(
+    "--predictor", action="append", default=[], help="NAME=FILE, or 'bundled'"
+  )
+  ap.add_argument("--clip-names", nargs="+", default=[*HELD_OUT, "walk2_subject4"])
+  ap.add_argument("--every", type=int, default=5, help="check every n-th frame")
+  args = ap.parse_args()
+  layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
+  upper = G1.index(G1.upper_body_joints)
+  found = {c.name: c for c in load_clips(args.clips)}
+  clips = [resample(found[name], FPS) for name in args.clip_names]
+  print(
+    "| predictor | clip | frames checked | clip pose in contact | target in contact |"
+  )
+  print("| --- | --- | --- | --- | --- |")
+  for spec in args.predictor or ["bundled"]:
+    name, _, path = spec.rpartition("=") if "=" in spec else (spec, "", "")
+    predictor = load_style_predictor(path, layout, "cpu")
+    for clip in clips:
+      forecast = forecast_track(clip, predictor, layout, kin)
+      walking = ~np.isnan(forecast).any(axis=1)
+      joint_pos = clip.joint_pos.copy()
+      joint_pos[np.ix_(walking, upper)] = forecast[walking]
+      target = replace(clip, joint_pos=joint_pos)
+      frames = np.flatnonzero(walking)[:: args.every]
+      own = arm_contact_frames(clip, G1, frames)
+      hit = arm_contact_frames(target, G1, frames)
+      n = len(frames)
+      print(
+        f"| {name} | {clip.name} | {n} | {own.sum()} ({100 * own.mean():.0f} %) | "
+        f"{hit.sum()} ({100 * hit.mean():.0f} %) |"
+      )
+
+
+if __name__ == "__main__":
+  main()
