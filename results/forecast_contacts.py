@@ -6,9 +6,13 @@ clip's upper body in its walking frames, and `motion.clearance`'s collision
 check (the task's collision geoms) counts the frames where an arm body
 interpenetrates another body; the clip's own pose is counted beside it. A
 target in contact is one r_up pays for and `self_collisions` charges.
+With `--policy`, the same check runs on a G1-Velocity-PSM policy's nominal
+rollout of each held-out clip's first forward window (one env, CPU): its
+style target on its own legs and root, and its own pose.
 
   python results/forecast_contacts.py ../shared/data/lafan1_g1_walk \\
-    --predictor bundled --predictor cleared=.work/pred_clear/predictor.pt
+    --predictor bundled --predictor cleared=.work/pred_clear/predictor.pt \\
+    [--policy results/policies/psm.pt]
 """
 
 from __future__ import annotations
@@ -18,15 +22,55 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from plot_arm_swing import nominal_rollout
 from style_ceiling import HELD_OUT, forecast_track
 
+from mjlab_psm.eval import PolicySpec, ProtocolCfg
+from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.motion import load_clips
+from mjlab_psm.motion import Clip, load_clips
 from mjlab_psm.motion.clearance import arm_contact_frames
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1
+
+
+def rollout_contacts(policy: Path, clips: Path) -> None:
+  """Target and robot pose in arm contact along the policy's own rollouts."""
+  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
+  spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
+  upper = G1.index(G1.upper_body_joints)
+
+  def record(state):
+    data = state.robot.data
+    pose = (data.root_link_pos_w[0], data.root_link_quat_w[0], data.joint_pos[0])
+    target = state.command[0, : state.layout.num_upper]
+    return [x.numpy().astype(np.float64) for x in (*pose, target)], bool(
+      state.forecast_valid[0]
+    )
+
+  print(
+    "\n| policy rollout | window | steps | robot pose in contact | target in contact |"
+  )
+  print("| --- | --- | --- | --- | --- |")
+  for name in HELD_OUT:
+    schedule = next(
+      s for s in load_schedules(clips, [name], 10.0, None, False) if s.kind == "forward"
+    )
+    _, records, _ = nominal_rollout(spec, schedule, cfg, record)
+    pos, quat, joints, target = (
+      np.stack(x) for x in zip(*(r for r, valid in records if valid), strict=True)
+    )
+    robot = Clip("robot", FPS, pos, quat, joints)
+    aimed = joints.copy()
+    aimed[:, upper] = target
+    own = arm_contact_frames(robot, G1)
+    hit = arm_contact_frames(replace(robot, joint_pos=aimed), G1)
+    print(
+      f"| {policy.name} | {schedule.name} | {len(own)} | {100 * own.mean():.0f} % | "
+      f"{100 * hit.mean():.0f} % |"
+    )
 
 
 def main() -> None:
@@ -37,6 +81,7 @@ def main() -> None:
   )
   ap.add_argument("--clip-names", nargs="+", default=[*HELD_OUT, "walk2_subject4"])
   ap.add_argument("--every", type=int, default=5, help="check every n-th frame")
+  ap.add_argument("--policy", type=Path, help="a G1-Velocity-PSM checkpoint")
   args = ap.parse_args()
   layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
   upper = G1.index(G1.upper_body_joints)
@@ -63,6 +108,8 @@ def main() -> None:
         f"| {name} | {clip.name} | {n} | {own.sum()} ({100 * own.mean():.0f} %) | "
         f"{hit.sum()} ({100 * hit.mean():.0f} %) |"
       )
+  if args.policy is not None:
+    rollout_contacts(args.policy, args.clips)
 
 
 if __name__ == "__main__":
