@@ -10,7 +10,8 @@ the harness's nominal trial of the same window in the same task (Vanilla's
 policy too: the two tasks share the observation interface), and the table
 gives each term's mean over the window's 10 s. A term that pays the clip much
 less than the policies is one that holds the policies' gait away from the
-human one. Terms of the action (action rate) are left out of the replay, and
+human one; the style rows below them are what PSM's matching rewards pay for
+it (the style target there is the forecast on the clip's own legs). Terms of the action (action rate) are left out of the replay, and
 contact terms (slip, landing, swing height) are only as good as the replay's
 contacts (no ground forces).
 
@@ -60,6 +61,7 @@ def replay_rewards(schedule, steps: int) -> list[dict[str, float]]:
       mj.sim.sense()
       mj.scene.update(dt=mj.step_dt)
       env.set_command(twist[k : k + 1])
+      mj.common_step_counter += 1  # as env.step does: per-step caches refresh
       mj.reward_manager.compute(dt=mj.step_dt)
       rows.append(step_rewards(mj))
       mj.command_manager.compute(dt=mj.step_dt)  # the style state's history
@@ -99,7 +101,9 @@ def main() -> None:
     columns[name] = policy_rewards(path, schedule, cfg)
   steps = min(len(c) for c in columns.values())
   columns = {"clip (replay)": replay_rewards(schedule, steps), **columns}
-  terms = [t for t in columns["clip (replay)"][0] if not t.startswith("style_")]
+  # r_loco first, then what the style terms pay for the same motion (the
+  # replay's style target is the forecast on the clip's own legs).
+  terms = sorted(columns["clip (replay)"][0], key=lambda t: t.startswith("style_"))
   print(f"{schedule.name}, {steps} steps; mean weight x value per second\n")
   print("| term | " + " | ".join(columns) + " |")
   print("| --- |" + " --- |" * len(columns))
