@@ -11,9 +11,10 @@ policy too: the two tasks share the observation interface), and the table
 gives each term's mean over the window's 10 s. A term that pays the clip much
 less than the policies is one that holds the policies' gait away from the
 human one; the style rows below them are what PSM's matching rewards pay for
-it (the style target there is the forecast on the clip's own legs). Terms of the action (action rate) are left out of the replay, and
-contact terms (slip, landing, swing height) are only as good as the replay's
-contacts (no ground forces).
+it (the style target there is the forecast on the clip's own legs). Terms of
+the action (action rate) are left out of the replay, and contact terms (slip,
+landing, swing height) are only as good as the replay's contacts (no ground
+forces).
 
   python results/gait_price.py ../shared/data/lafan1_g1_walk \
     --policy vanilla=results/policies/vanilla.pt --policy psm=results/policies/psm.pt
