@@ -22,11 +22,10 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from plot_arm_swing import nominal_rollout
+from plot_arm_swing import forward_windows, nominal_rollout
 from style_ceiling import HELD_OUT, forecast_track
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
-from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import Clip, load_clips
@@ -55,9 +54,7 @@ def rollout_contacts(policy: Path, clips: Path) -> None:
   )
   print("| --- | --- | --- | --- | --- |")
   for name in HELD_OUT:
-    schedule = next(
-      s for s in load_schedules(clips, [name], 10.0, None, False) if s.kind == "forward"
-    )
+    schedule = forward_windows(clips, name)[0]
     _, records, _ = nominal_rollout(spec, schedule, cfg, record)
     pos, quat, joints, target = (
       np.stack(x) for x in zip(*(r for r, valid in records if valid), strict=True)

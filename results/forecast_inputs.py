@@ -22,10 +22,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from plot_arm_swing import nominal_rollout
+from plot_arm_swing import forward_windows, nominal_rollout
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
-from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
@@ -84,11 +83,7 @@ def main() -> None:
   ap.add_argument("--policy", required=True, help="a G1-Velocity-PSM checkpoint")
   args = ap.parse_args()
 
-  schedule = next(
-    s
-    for s in load_schedules(args.clips, [args.clip], 10.0, None, False)
-    if s.kind == "forward"
-  )
+  schedule = forward_windows(args.clips, args.clip)[0]
   cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   r_hist, r_cues, measured, target, predictor, layout = robot_inputs(
     args.policy, schedule, cfg

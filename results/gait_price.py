@@ -29,11 +29,10 @@ from pathlib import Path
 import numpy as np
 import torch
 from forecast_inputs import window_segment
-from plot_arm_swing import nominal_rollout
+from plot_arm_swing import forward_windows, nominal_rollout
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.eval.env import EvalEnv
-from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.features.layout import FPS
 from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.robots import G1
@@ -90,11 +89,7 @@ def main() -> None:
   ap.add_argument("--policy", action="append", required=True, help="NAME=CHECKPOINT")
   args = ap.parse_args()
 
-  schedule = next(
-    s
-    for s in load_schedules(args.clips, [args.clip], 10.0, None, False)
-    if s.kind == "forward"
-  )
+  schedule = forward_windows(args.clips, args.clip)[0]
   cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   columns = {}
   for item in args.policy:

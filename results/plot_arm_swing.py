@@ -46,6 +46,12 @@ JOINTS = (
 STATE = "psm"  # the StyleState command term of the PSM tasks
 
 
+def forward_windows(clips: Path, clip: str) -> list:
+  """The harness's forward clip windows (10 s schedules) of one clip."""
+  schedules = load_schedules(clips, [clip], 10.0, None, False)
+  return [s for s in schedules if s.kind == "forward"]
+
+
 def nominal_rollout(
   spec: PolicySpec, schedule, cfg: ProtocolCfg, record: Callable | None = None
 ) -> tuple[Rollouts, list, StyleState | None]:
@@ -104,11 +110,7 @@ def main() -> None:
   ap.add_argument("--out", type=Path, required=True)
   args = ap.parse_args()
 
-  schedules = [
-    s
-    for s in load_schedules(args.clips, [args.clip], 10.0, None, False)
-    if s.kind == "forward"
-  ]
+  schedules = forward_windows(args.clips, args.clip)
   if not 0 <= args.window < len(schedules):
     raise SystemExit(
       f"--window {args.window}: {args.clip} has {len(schedules)} forward windows"
