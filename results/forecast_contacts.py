@@ -22,10 +22,10 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from plot_arm_swing import forward_windows, nominal_rollout
+from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 from style_ceiling import HELD_OUT, forecast_track
 
-from mjlab_psm.eval import PolicySpec, ProtocolCfg
+from mjlab_psm.eval import PolicySpec
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import Clip, load_clips
@@ -37,7 +37,6 @@ from mjlab_psm.robots import G1
 
 def rollout_contacts(policy: Path, clips: Path) -> None:
   """Target and robot pose in arm contact along the policy's own rollouts."""
-  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
   upper = G1.index(G1.upper_body_joints)
 
@@ -55,7 +54,7 @@ def rollout_contacts(policy: Path, clips: Path) -> None:
   print("| --- | --- | --- | --- | --- |")
   for name in HELD_OUT:
     schedule = forward_windows(clips, name)[0]
-    _, records, _ = nominal_rollout(spec, schedule, cfg, record)
+    _, records, _ = nominal_rollout(spec, schedule, NOMINAL, record)
     pos, quat, joints, target = (
       np.stack(x) for x in zip(*(r for r, valid in records if valid), strict=True)
     )
@@ -89,7 +88,7 @@ def main() -> None:
   )
   print("| --- | --- | --- | --- | --- |")
   for spec in args.predictor or ["bundled"]:
-    name, _, path = spec.rpartition("=") if "=" in spec else (spec, "", "")
+    name, _, path = spec.partition("=")
     predictor = load_style_predictor(path, layout, "cpu")
     for clip in clips:
       forecast = forecast_track(clip, predictor, layout, kin)

@@ -17,12 +17,11 @@ predictor reads the swing from.
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import torch
-from plot_arm_swing import forward_windows, nominal_rollout
+from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.features.gait import ContactRule
@@ -84,9 +83,8 @@ def main() -> None:
   args = ap.parse_args()
 
   schedule = forward_windows(args.clips, args.clip)[0]
-  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   r_hist, r_cues, measured, target, predictor, layout = robot_inputs(
-    args.policy, schedule, cfg
+    args.policy, schedule, NOMINAL
   )
   c_hist, c_cues, c_target, skipped = clip_inputs(schedule, layout, len(r_hist))
   r_hist, r_cues = r_hist[skipped:], r_cues[skipped:]

@@ -23,13 +23,12 @@ forces).
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import torch
 from forecast_inputs import window_segment
-from plot_arm_swing import forward_windows, nominal_rollout
+from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.eval.env import EvalEnv
@@ -90,11 +89,10 @@ def main() -> None:
   args = ap.parse_args()
 
   schedule = forward_windows(args.clips, args.clip)[0]
-  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   columns = {}
   for item in args.policy:
     name, path = item.split("=", 1)
-    columns[name] = policy_rewards(path, schedule, cfg)
+    columns[name] = policy_rewards(path, schedule, NOMINAL)
   steps = min(len(c) for c in columns.values())
   columns = {"clip (replay)": replay_rewards(schedule, steps), **columns}
   # r_loco first, then what the style terms pay for the same motion (the

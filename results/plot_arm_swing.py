@@ -46,6 +46,10 @@ JOINTS = (
 STATE = "psm"  # the StyleState command term of the PSM tasks
 
 
+NOMINAL = replace(ProtocolCfg(), seeds=1, envelope="none")
+"""The harness's protocol reduced to what a nominal trial needs."""
+
+
 def forward_windows(clips: Path, clip: str) -> list:
   """The harness's forward clip windows (10 s schedules) of one clip."""
   schedules = load_schedules(clips, [clip], 10.0, None, False)
@@ -116,14 +120,13 @@ def main() -> None:
       f"--window {args.window}: {args.clip} has {len(schedules)} forward windows"
     )
   schedule = schedules[args.window]
-  cfg = replace(ProtocolCfg(), seeds=1, envelope="none")
   upper = G1.upper_body_joints
   steps = round(args.seconds * FPS)
   t = np.arange(steps) / FPS
   tracks, targets = {}, {}
   for text in args.policy:
     spec = PolicySpec.parse(text)
-    q, target = arm_track(spec, schedule, cfg)
+    q, target = arm_track(spec, schedule, NOMINAL)
     tracks[spec.name] = q[:steps]
     if target is not None:
       targets[spec.name] = target[:steps]

@@ -89,9 +89,9 @@ def data_clear_contacts(args: DataClearContacts) -> None:
   )
   from mjlab_psm.robots import G1
 
-  clips = load_clips(args.clips)
   if args.out.resolve() == args.clips.resolve():
     raise ValueError(f"{args.out}: --out must not be the --clips directory")
+  clips = load_clips(args.clips)
   args.out.mkdir(parents=True, exist_ok=True)
   rows = []
   for clip in clips:

@@ -30,7 +30,8 @@ import mujoco
 import numpy as np
 from tqdm import tqdm
 
-from mjlab_psm.motion.clip import Clip, ClipError
+from mjlab_psm.motion.clip import Clip
+from mjlab_psm.motion.ingest import check
 from mjlab_psm.motion.kinematics import load_factory
 from mjlab_psm.robots import RobotSpec
 
@@ -206,11 +207,7 @@ def clear_self_contacts(
   progress: bool = True,
 ) -> tuple[Clip, ClearanceReport]:
   """`clip` with its clearance joints moved so that no two bodies touch."""
-  if clip.joint_pos.shape[1:] != (len(robot.joint_names),):
-    raise ClipError(
-      f"{clip.source or clip.name}: {clip.joint_pos.shape[1:]} joints, "
-      f"{robot.name} has {len(robot.joint_names)}"
-    )
+  check(clip, robot)
   solver = _Solver(robot, cfg)
   cols = solver.cols
   joint_pos = clip.joint_pos.copy()
