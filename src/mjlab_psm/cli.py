@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -68,8 +69,9 @@ def data_build(args: DataBuild) -> None:
 
 @dataclass
 class DataClearContacts:
-  """Move clips' arms out of the robot's body (a wrist in a hip, say) and write
-  them as npz (`mjlab_psm.motion.clearance`)."""
+  """Move clips' arms out of the robot's body and write them as npz clips.
+
+  For poses with a wrist in a hip, say (`mjlab_psm.motion.clearance`)."""
 
   clips: Path
   """Directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz)."""
@@ -92,6 +94,13 @@ def data_clear_contacts(args: DataClearContacts) -> None:
   if args.out.resolve() == args.clips.resolve():
     raise ValueError(f"{args.out}: --out must not be the --clips directory")
   clips = load_clips(args.clips)
+  names = [clip.name for clip in clips]
+  shared = sorted({n for n in names if names.count(n) > 1})
+  if shared:
+    raise ValueError(
+      f"{args.clips}: clips {shared} share a name (in subfolders, or as .csv and "
+      ".npz) and would overwrite each other's <name>.npz; rename them"
+    )
   args.out.mkdir(parents=True, exist_ok=True)
   rows = []
   for clip in clips:
@@ -460,11 +469,22 @@ COMMANDS: dict[str, tuple[type, Callable]] = {
 }
 
 
+USAGE_COLUMNS = 88
+
+
 def _usage() -> str:
   lines = ["usage: mjlab-psm COMMAND [OPTIONS]", "", "commands:"]
+  width = max(map(len, COMMANDS)) + 4
   for name, (cfg, _) in COMMANDS.items():
-    doc = (cfg.__doc__ or "").strip().splitlines()[0]
-    lines.append(f"  {name:<18}{doc}")
+    summary = (cfg.__doc__ or "").split("\n\n")[0]
+    lines.append(
+      textwrap.fill(
+        " ".join(summary.split()),
+        USAGE_COLUMNS,
+        initial_indent=f"  {name:<{width - 2}}",
+        subsequent_indent=" " * width,
+      )
+    )
   lines.append("\nRun 'mjlab-psm COMMAND --help' for its options.")
   return "\n".join(lines)
 

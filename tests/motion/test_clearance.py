@@ -93,6 +93,11 @@ def test_data_clear_contacts_command_writes_cleared_npz(
     main(["data", "clear-contacts", "--clips", str(clips), "--out", str(clips)])
   assert exit_info.value.code == 1
   assert "must not be the --clips directory" in capsys.readouterr().err
+  (clips / "sub").mkdir()
+  write_lafan(_arm_into_torso(), clips / "sub" / "arm_in.csv")
+  with pytest.raises(SystemExit):
+    main(["data", "clear-contacts", "--clips", str(clips), "--out", str(tmp_path)])
+  assert "['arm_in'] share a name" in capsys.readouterr().err
 
 
 def test_bad_settings_are_refused() -> None:

@@ -1,0 +1,29 @@
+"""`mjlab-psm --help` lists every command with its summary, wrapped."""
+
+import pytest
+
+from mjlab_psm.cli import COMMANDS, USAGE_COLUMNS, main
+
+
+def test_usage_lists_each_command_beside_its_summary(capsys):
+  with pytest.raises(SystemExit) as exit_info:
+    main(["--help"])
+  assert exit_info.value.code == 0
+  text = capsys.readouterr().out
+  assert max(map(len, text.splitlines())) <= USAGE_COLUMNS
+  rows = text.split("commands:\n")[1].split("\n\n")[0].splitlines()
+  width = max(map(len, COMMANDS)) + 4
+  for name, (cfg, _) in COMMANDS.items():
+    (first,) = [i for i, row in enumerate(rows) if row[:width].strip() == name]
+    last = first + 1
+    while last < len(rows) and not rows[last][:width].strip():
+      last += 1  # a wrapped summary's continuation lines
+    summary = " ".join(cfg.__doc__.split("\n\n")[0].split())
+    assert " ".join(row[width:] for row in rows[first:last]) == summary
+
+
+def test_unknown_command_prints_usage_and_fails(capsys):
+  with pytest.raises(SystemExit) as exit_info:
+    main(["nope"])
+  assert exit_info.value.code == 2
+  assert "data clear-contacts" in capsys.readouterr().err
