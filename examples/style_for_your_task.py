@@ -4,7 +4,11 @@ Here "your task" is mjlab's stock G1 flat velocity task; any velocity task with
 a G1 robot named "robot" and a twist command named "twist" works the same way.
 
     python examples/style_for_your_task.py            # builds it and steps 2 envs on CPU
-    mjlab train My-G1-Flat-With-Style ...             # after importing this module
+    mjlab train My-G1-Flat-With-Style ...             # once register() has run
+
+`mjlab train` imports only the packages registered under the `mjlab.tasks`
+entry point: call `register()` from your package's entry-point module (as
+mjlab_psm.tasks does for its own tasks), not from a script.
 """
 
 from mjlab.tasks.registry import register_mjlab_task

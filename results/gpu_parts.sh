@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Re-packs ../shared/gpu/stage.sh's .gpu/p1..p4 (run it first, with
 # GPU_WITH_CACHE=1) into parts that each travel with this working tree
-# (~16 MB tracked, mostly results/policies) under the 64 MiB carry:
+# (~24 MB tracked, mostly results/policies; a warp piece with it is ~60 MB)
+# under the 64 MiB carry:
 #
 #   .gpu/w1 .. .gpu/w4  the warp wheel in four pieces of ~36 MB
 #   .gpu/p3b            the Warp kernel cache and the mujoco wheel (~34 MB)
