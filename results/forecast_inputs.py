@@ -11,7 +11,10 @@ the window: the group whose swap moves the forecast's swing is the one the
 predictor reads the swing from.
 
   python results/forecast_inputs.py ../shared/data/lafan1_g1_walk \
-    --policy results/policies/psm.pt
+    --policy results/policies/psm.pt [--predictor OTHER.pt]
+
+`--predictor` forecasts with another predictor on the same recorded inputs
+(the rollout keeps the policy's own): what its style target would have been.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
+from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import WalkingFilterCfg, load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
@@ -80,6 +84,7 @@ def main() -> None:
   ap.add_argument("clips", type=Path)
   ap.add_argument("--clip", default="walk1_subject2")
   ap.add_argument("--policy", required=True, help="a G1-Velocity-PSM checkpoint")
+  ap.add_argument("--predictor", type=Path, help="forecast with this one instead")
   args = ap.parse_args()
 
   schedule = forward_windows(args.clips, args.clip)[0]
@@ -92,6 +97,10 @@ def main() -> None:
   n = min(len(r_hist), len(c_hist))
   robot = (r_hist[:n].float(), r_cues[:n].float())
   clip = (torch.as_tensor(c_hist[:n]).float(), torch.as_tensor(c_cues[:n]).float())
+  if args.predictor:
+    predictor = load_style_predictor(str(args.predictor), layout, "cpu")
+    with torch.no_grad():
+      target = predictor(*robot)[:, 0]
   names = layout.history_names
   groups = {
     "hip/knee angles": [i for i, x in enumerate(names) if x.endswith("_joint")],
