@@ -470,6 +470,7 @@ COMMANDS: dict[str, tuple[type, Callable]] = {
 
 
 USAGE_COLUMNS = 88
+"""Width `mjlab-psm --help` wraps the command summaries to."""
 
 
 def _usage() -> str:
