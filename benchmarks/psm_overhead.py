@@ -13,12 +13,16 @@ time PSM without its rewards); `--style-curriculum` keeps it.
 through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
 `--cuda-graph` replays its per-step update and gait match from CUDA graphs
 (`StyleStateCfg.cuda_graph`; recorded in the warm-up), and
-`--with-default-psm` times PSM with none of these in the same rounds too.
+`--fused-style` gives PSM its nine style rewards as one reward term
+(`fused_style.py`, benchmark only) and times it beside the same PSM with
+nine (`psm_unfused`), and `--with-default-psm` times PSM with
+none of these in the same rounds too.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --cuda-graph
     python benchmarks/psm_overhead.py --device cuda --cuda-graph --with-default-psm
+    python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --fused-style --with-default-psm
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
 
@@ -48,13 +52,14 @@ def build(
   dtype: str,
   compile_features: bool,
   cuda_graph: bool,
+  fused_style: bool,
 ):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
 
   env_cfg = benchmark_env_cfg(
-    task, num_envs, dtype, curriculum, compile_features, cuda_graph
+    task, num_envs, dtype, curriculum, compile_features, cuda_graph, fused_style
   )
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
@@ -78,10 +83,14 @@ def main() -> None:
     "rounds: what --predictor-dtype, --compile or --cuda-graph gain on this card",
   )
   args = parse_device_args(ap)
-  options = (args.predictor_dtype, args.compile, args.cuda_graph)
+  if args.fused_style and args.style_curriculum:
+    ap.error("--fused-style drops the style terms the curriculum names")
+  options = (args.predictor_dtype, args.compile, args.cuda_graph, args.fused_style)
   jobs = {k: (t, options) for k, t in TASKS.items()}
+  if args.fused_style:  # the same PSM with its nine terms, in the same rounds
+    jobs["psm_unfused"] = (TASKS["psm"], (*options[:3], False))
   if args.with_default_psm:
-    jobs["psm_default"] = (TASKS["psm"], ("float32", False, False))
+    jobs["psm_default"] = (TASKS["psm"], ("float32", False, False, False))
   times: dict[str, list[float]] = {k: [] for k in jobs}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
@@ -106,7 +115,8 @@ def main() -> None:
   print(
     f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
     f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}, "
-    f"compiled features: {args.compile}, CUDA graphs: {args.cuda_graph}"
+    f"compiled features: {args.compile}, CUDA graphs: {args.cuda_graph}, "
+    f"fused style rewards: {args.fused_style}"
   )
   for k, v in med.items():
     print(f"  {k:<11} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")

@@ -116,10 +116,20 @@ def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
     help="PSM's per-step update and gait match replayed from CUDA graphs "
     "(StyleStateCfg.cuda_graph)",
   )
+  _add_fused_style(ap)
   args = ap.parse_args()
   if args.device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
   return args
+
+
+def _add_fused_style(ap: argparse.ArgumentParser) -> None:
+  ap.add_argument(
+    "--fused-style",
+    action="store_true",
+    help="PSM's nine style rewards as one reward term (fused_style.py; "
+    "benchmark only: what the fusion would save)",
+  )
 
 
 def sync(device: str) -> None:
@@ -143,11 +153,16 @@ def benchmark_env_cfg(
   curriculum: bool = False,
   compile_features: bool = False,
   cuda_graph: bool = False,
+  fused_style: bool = False,
 ):
   """The task's env config at `num_envs`; without `curriculum` PSM's style
   curriculum is dropped, so every style term runs at full weight (mjlab skips
-  a zero-weight term)."""
+  a zero-weight term); `fused_style`: its style rewards as one term."""
+  from fused_style import fuse_style_terms
   from mjlab.tasks.registry import load_env_cfg
+
+  if fused_style and curriculum:
+    raise ValueError("--fused-style drops the style curriculum's terms: no curriculum")
 
   cfg = load_env_cfg(task)
   cfg.scene.num_envs = num_envs
@@ -157,6 +172,8 @@ def benchmark_env_cfg(
     cfg.commands["psm"].predictor_dtype = predictor_dtype
     cfg.commands["psm"].compile = compile_features
     cfg.commands["psm"].cuda_graph = cuda_graph
+    if fused_style:
+      fuse_style_terms(cfg)
   return cfg
 
 
@@ -168,6 +185,7 @@ def build(
   predictor_dtype: str = "float32",
   compile_features: bool = False,
   cuda_graph: bool = False,
+  fused_style: bool = False,
 ):
   """The task's env with its style curriculum dropped and each part of PARTS
   wrapped by `wrap(fn, label)` (but the predictor inside a CUDA graph)."""
@@ -179,6 +197,7 @@ def build(
     predictor_dtype,
     compile_features=compile_features,
     cuda_graph=cuda_graph,
+    fused_style=fused_style,
   )
   env = ManagerBasedRlEnv(cfg, device=device)
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
@@ -266,6 +285,7 @@ def main() -> None:
   ap.add_argument("--num-envs", type=int, default=16)
   ap.add_argument("--steps", type=int, default=20, help="profiled env steps per task")
   ap.add_argument("--warmup", type=int, default=30, help="env steps before profiling")
+  _add_fused_style(ap)
   args = ap.parse_args()
   os.environ["CUDA_VISIBLE_DEVICES"] = ""
   import torch
@@ -275,7 +295,7 @@ def main() -> None:
   calls: dict[str, Counter] = {}
   leaves: dict[str, int] = {}
   for key, task in TASKS.items():
-    env = build(task, args.num_envs)
+    env = build(task, args.num_envs, fused_style=args.fused_style)
     if key == "psm":
       state = env.command_manager.get_term("psm")
       state._update_all = count_leaves(state._update_all, "update", leaves)
