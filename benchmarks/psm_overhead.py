@@ -15,8 +15,8 @@ through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
 (`StyleStateCfg.cuda_graph`; recorded in the warm-up), and
 `--fused-style` gives PSM its nine style rewards as one reward term
 (`fused_style.py`, benchmark only) and times it beside the same PSM with
-nine (`psm_unfused`), and `--with-default-psm` times PSM with
-none of these in the same rounds too.
+nine (`psm_unfused`), and `--with-default-psm` times PSM with none of these
+in the same rounds too.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16

@@ -14,7 +14,8 @@ the gait match (`StyleState._match`: the present's
 descriptors measured from simulator state and all gait kernels, once per step
 for all gait rewards, also recorded) and the reward manager (all terms). It
 also estimates the launches left outside the two graphs with `cuda_graph`.
-Figures only.
+`--fused-style` counts PSM with its style rewards as one term
+(`fused_style.py`). Figures only.
 
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_step_ops.py --num-envs 16
 """
@@ -162,7 +163,7 @@ def benchmark_env_cfg(
   from mjlab.tasks.registry import load_env_cfg
 
   if fused_style and curriculum:
-    raise ValueError("--fused-style drops the style curriculum's terms: no curriculum")
+    raise ValueError("fused_style drops the style terms the curriculum names")
 
   cfg = load_env_cfg(task)
   cfg.scene.num_envs = num_envs
