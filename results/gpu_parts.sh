@@ -31,3 +31,19 @@ sed -i -e 's/"\$n" != 3/"$n" != 4/; s/holds \$n of 3/holds $n of 4/' \
 grep -q '/tmp/parts/\*.whl' p4/setup.sh || { echo "gpu_parts: setup.sh changed upstream; edit by hand" >&2; exit 3; }
 mkdir -p p4lite/whl && cp -r p4/setup.sh p4/stubs p4lite/ && cp p4/whl/mjlab_psm-*.whl p4lite/whl/
 du -sh w1 w2 w3 w4 p3b p4 p4lite
+# Each part travels with the working tree (tracked and untracked files git does
+# not ignore): refuse here a part that would exceed the carry (CARRY_MIB, 64).
+limit=$((${CARRY_MIB:-64} * 1024 * 1024))
+tree=$(cd .. && git ls-files -z --cached --others --exclude-standard |
+  xargs -0 du -cb 2>/dev/null | tail -1 | cut -f1)
+largest=0
+for part in w1 w2 w3 w4 p3b p4; do
+  total=$(($(du -sb "$part" | cut -f1) + tree))
+  [ "$total" -gt "$largest" ] && largest=$total
+  if [ "$total" -gt "$limit" ]; then
+    echo "gpu_parts: $part with the working tree is $((total >> 20)) MiB, over the" \
+      "$((limit >> 20)) MiB carry (tree $((tree >> 20)) MiB): slim results/policies" >&2
+    exit 4
+  fi
+done
+echo "largest part with the working tree: $((largest >> 20)) of $((limit >> 20)) MiB"
