@@ -23,15 +23,14 @@ from pathlib import Path
 
 import numpy as np
 from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
-from style_ceiling import HELD_OUT, forecast_track
+from style_ceiling import HELD_OUT, forecast_track, named_clips
 
 from mjlab_psm.eval import PolicySpec
 from mjlab_psm.features.layout import FPS, FeatureLayout
 from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.motion import Clip, load_clips
+from mjlab_psm.motion import Clip
 from mjlab_psm.motion.clearance import arm_contact_frames
 from mjlab_psm.motion.kinematics import RobotKinematics
-from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1
 
 
@@ -81,8 +80,7 @@ def main() -> None:
   args = ap.parse_args()
   layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
   upper = G1.index(G1.upper_body_joints)
-  found = {c.name: c for c in load_clips(args.clips)}
-  clips = [resample(found[name], FPS) for name in args.clip_names]
+  clips = named_clips(args.clips, args.clip_names)
   print(
     "| predictor | clip | frames checked | clip pose in contact | target in contact |"
   )

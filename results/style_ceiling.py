@@ -20,7 +20,6 @@ upper bodies that need no simulation:
 from __future__ import annotations
 
 import argparse
-from importlib import import_module
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +35,7 @@ from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import WalkingFilterCfg, load_clips
-from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.kinematics import RobotKinematics, load_factory
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
@@ -66,10 +65,16 @@ def forecast_track(clip, predictor, layout, kin) -> np.ndarray:
   return out
 
 
+def named_clips(directory: Path, names) -> list:
+  """The clips of `directory` (any format `load_clips` reads) named `names`,
+  in that order, at 50 Hz."""
+  found = {c.name: c for c in load_clips(directory)}
+  return [resample(found[name], FPS) for name in names]
+
+
 def default_pose(joints: tuple[str, ...]) -> np.ndarray:
   """The joints' angles in the robot's initial state, resolved as mjlab does."""
-  module, fn = G1.entity_cfg_factory.split(":")
-  patterns = getattr(import_module(module), fn)().init_state.joint_pos
+  patterns = load_factory(G1.entity_cfg_factory)().init_state.joint_pos
   return np.array(resolve_expr(patterns, joints, 0.0))
 
 
@@ -85,8 +90,7 @@ def main() -> None:
   mean = predictor.target_mean[:n_up].numpy().astype(np.float64)
   default = default_pose(G1.upper_body_joints)
   sigma = StyleSigmas.from_style().upper
-  found = {c.name: c for c in load_clips(args.clips)}
-  clips = [resample(found[c], FPS) for c in args.clip_names]
+  clips = named_clips(args.clips, args.clip_names)
   tracks = {c.name: forecast_track(c, predictor, layout, kin) for c in clips}
   names = ("default pose", "training mean", "forecast", "mean + true swing")
   scores: dict[str, list[float]] = {name: [] for name in names}
