@@ -83,8 +83,6 @@ def main() -> None:
     "rounds: what --predictor-dtype, --compile or --cuda-graph gain on this card",
   )
   args = parse_device_args(ap)
-  if args.fused_style and args.style_curriculum:
-    ap.error("--fused-style drops the style terms the curriculum names")
   options = (args.predictor_dtype, args.compile, args.cuda_graph, args.fused_style)
   jobs = {k: (t, options) for k, t in TASKS.items()}
   if args.fused_style:  # the same PSM with its nine terms, in the same rounds
