@@ -93,6 +93,7 @@ def data_clear_contacts(args: DataClearContacts) -> None:
 
   if args.out.resolve() == args.clips.resolve():
     raise ValueError(f"{args.out}: --out must not be the --clips directory")
+  cfg = ClearanceCfg(clearance=args.clearance)  # refuses bad settings first
   clips = load_clips(args.clips)
   names = [clip.name for clip in clips]
   shared = sorted({n for n in names if names.count(n) > 1})
@@ -104,9 +105,7 @@ def data_clear_contacts(args: DataClearContacts) -> None:
   args.out.mkdir(parents=True, exist_ok=True)
   rows = []
   for clip in clips:
-    cleared, report = clear_self_contacts(
-      clip, G1, ClearanceCfg(clearance=args.clearance)
-    )
+    cleared, report = clear_self_contacts(clip, G1, cfg)
     write_tracking_npz(cleared, args.out / f"{clip.name}.npz", G1)
     rows.append(report.row())
   print(ClearanceReport.header())
