@@ -2,9 +2,11 @@
 
 A G1-Velocity-PSM env with CUDA graphs takes random actions in 0.7 s
 episodes (time-outs reset envs after paid style rewards); every replay of
-the per-step update and of the gait match is repeated by the eager function
-on the same inputs. Prints the largest difference per output and exits 1 if
-a float differs by more than --atol or any flag or count differs. The tests
+the per-step update, the gait match and the upper-body reward is repeated
+by the eager code from the same state (the tensors they write are saved and
+restored around the replay). Prints the largest difference per written
+tensor and exits 1 if a float differs by more than --atol or any flag or
+count differs. The tests
 cannot do this: they never see a GPU. Time it with `psm_overhead.py
 --cuda-graph`.
 
@@ -15,32 +17,43 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import partial
 
-OUTPUTS = {
-  "update": (
-    "history", "measured", "contacts", "cues", "steps", "forecast",
-    "forecast_valid", "error row", "error counted", "non-finite count",
-  ),
-  "gait match": ("gait rewards", "NaN count"),
-}  # fmt: skip
+UPDATE = (
+  "history", "measured", "contacts", "cues", "steps", "forecast",
+  "forecast_valid", "prev_foot_pos", "error sums", "error steps",
+  "non-finite count",
+)  # fmt: skip
+GAIT = ("gait rewards", "NaN count (gait)")
+UPPER = ("upper-body reward", "NaN count (r_up)")
 
 
-def checked(graphed: Callable, eager: Callable, name: str, worst: dict) -> Callable:
-  """`graphed`, each call's outputs compared with `eager`'s on the same inputs."""
+def checked(
+  graphed: Callable[[], None],
+  eager: Callable[[], None],
+  state: Sequence,
+  names: Sequence[str],
+  worst: dict,
+) -> Callable[[], None]:
+  """`graphed`, each replay repeated by `eager` from the same state and the
+  tensors they wrote compared (the eager results are kept)."""
 
-  def run(*args):
-    out = graphed(*args)
-    for i, (a, b) in enumerate(zip(out, eager(*args), strict=True)):
+  def run() -> None:
+    before = [x.clone() for x in state]
+    graphed()
+    replayed = [x.clone() for x in state]
+    for x, saved in zip(state, before, strict=True):
+      x.copy_(saved)
+    eager()
+    for name, a, b in zip(names, replayed, state, strict=True):
       diff = (
         (a - b).abs().max().item()
         if a.is_floating_point()
         else float((a != b).sum().item())
       )
-      key = (name, i, a.is_floating_point())
+      key = (name, a.is_floating_point())
       worst[key] = max(worst.get(key, 0.0), diff)
-    return out
 
   return run
 
@@ -56,16 +69,34 @@ def main() -> None:
   from mjlab.envs import ManagerBasedRlEnv
   from psm_step_ops import benchmark_env_cfg
 
-  from mjlab_psm.mdp.style_state import match_now
-
   cfg = benchmark_env_cfg("G1-Velocity-PSM", args.num_envs, cuda_graph=True)
   cfg.episode_length_s = 0.7  # 35 steps: 25 of history, then paid rewards
   env = ManagerBasedRlEnv(cfg, device="cuda")
   state = env.command_manager.get_term("psm")
   worst: dict = {}
-  eager_match = partial(match_now, state.layout, state.cfg.contact)
-  state._update_all = checked(state._update_all, state._update_eager, "update", worst)
-  state._match = checked(state._match, eager_match, "gait match", worst)
+  # The unwrapped writers are the eager code the graphs recorded.
+  state._write_all = checked(
+    state._write_all,
+    partial(state._write_update, None),
+    state._update_state(),
+    UPDATE,
+    worst,
+  )
+  state._write_gait = checked(
+    state._write_gait,
+    state._write_gait_rewards,
+    (state._gait_rewards, state.nonfinite_rewards),
+    GAIT,
+    worst,
+  )
+  r_up = env.reward_manager.get_term_cfg("style_upper_body").func
+  r_up._write = checked(
+    r_up._write,
+    r_up._write_reward,
+    (r_up.reward, state.nonfinite_rewards),
+    UPPER,
+    worst,
+  )
   gen = torch.Generator(device="cuda").manual_seed(0)
   dim = env.action_manager.total_action_dim
   resets = paid = 0
@@ -81,12 +112,12 @@ def main() -> None:
     f"{args.steps} steps, {args.num_envs} envs, {resets} resets, {paid} paid forecasts"
   )
   failed = resets == 0 or paid == 0
-  for (name, i, is_float), diff in sorted(worst.items()):
+  failed |= len(worst) != len(UPDATE) + len(GAIT) + len(UPPER)  # one not replayed
+  for (name, is_float), diff in worst.items():
     bad = diff > args.atol if is_float else diff > 0
     failed |= bad
     kind = "max |diff|" if is_float else "mismatches"
-    label = f"{name}: {OUTPUTS[name][i]}"
-    print(f"  {label:<28} {kind} {diff:.3g}{'  FAIL' if bad else ''}")
+    print(f"  {name:<20} {kind} {diff:.3g}{'  FAIL' if bad else ''}")
   print("FAIL" if failed else "ok: graphed == eager")
   sys.exit(1 if failed else 0)
 

@@ -10,10 +10,11 @@ included (an op called inside another counts too), and the innermost compute
 ops (non-view, non-allocation aten ops with no such op inside them): about one
 kernel launch each on a GPU. Parts: the whole env step, the StyleState update,
 its all-env part (what `StyleStateCfg.cuda_graph` records), its predictor call,
-the gait match (`StyleState._match`: the present's
+the gait match (`StyleState._write_gait`: the present's
 descriptors measured from simulator state and all gait kernels, once per step
-for all gait rewards, also recorded) and the reward manager (all terms). It
-also estimates the launches left outside the two graphs with `cuda_graph`.
+for all gait rewards, also recorded), the upper-body reward's recorded part
+and the reward manager (all terms). It also estimates the launches left
+outside the three graphs with `cuda_graph`.
 `--fused-style` counts PSM with its style rewards as one term
 (`fused_style.py`). Figures only.
 
@@ -35,6 +36,7 @@ PARTS = {
   "  predictor call": "ops/predictor",
   "  non-predictor": None,
   "gait match": "ops/match",
+  "upper-body reward": "ops/upper_body",
   "reward terms": "ops/rewards",
 }
 NO_KERNEL = {
@@ -192,6 +194,8 @@ def build(
   wrapped by `wrap(fn, label)` (but the predictor inside a CUDA graph)."""
   from mjlab.envs import ManagerBasedRlEnv
 
+  from mjlab_psm.mdp.rewards import style_upper_body
+
   cfg = benchmark_env_cfg(
     task,
     num_envs,
@@ -200,13 +204,20 @@ def build(
     cuda_graph=cuda_graph,
     fused_style=fused_style,
   )
-  env = ManagerBasedRlEnv(cfg, device=device)
+  # r_up's graphed part is bound when its term is built (by the reward
+  # manager, or inside the fused term): wrapped on the class for the build.
+  unwrapped = style_upper_body._write_reward
+  style_upper_body._write_reward = wrap(unwrapped, PARTS["upper-body reward"])
+  try:
+    env = ManagerBasedRlEnv(cfg, device=device)
+  finally:
+    style_upper_body._write_reward = unwrapped
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")
     state._update_command = wrap(state._update_command, PARTS["StyleState update"])
-    state._update_all = wrap(state._update_all, PARTS["  all-env update"])
-    state._match = wrap(state._match, PARTS["gait match"])
+    state._write_all = wrap(state._write_all, PARTS["  all-env update"])
+    state._write_gait = wrap(state._write_gait, PARTS["gait match"])
     if not cuda_graph:  # recorded in the update's graph: no syncs inside it
       state.predictor = wrap(state.predictor, PARTS["  predictor call"])
   return env
@@ -270,17 +281,6 @@ def count_ops(env, steps: int, warmup: int) -> tuple[dict[str, Counter], Counter
   return ops, calls
 
 
-def count_leaves(fn: Callable, key: str, leaves: dict[str, int]) -> Callable:
-  """`fn`, noting how many tensors a call passes: a CUDA graph copies each in."""
-  from torch.utils._pytree import tree_flatten
-
-  def counted(*args):
-    leaves[key] = len(tree_flatten(args)[0])
-    return fn(*args)
-
-  return counted
-
-
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("--num-envs", type=int, default=16)
@@ -294,13 +294,8 @@ def main() -> None:
   torch.set_num_threads(1)
   per_step: dict[str, dict[str, tuple[float, float]]] = {}
   calls: dict[str, Counter] = {}
-  leaves: dict[str, int] = {}
   for key, task in TASKS.items():
     env = build(task, args.num_envs, fused_style=args.fused_style)
-    if key == "psm":
-      state = env.command_manager.get_term("psm")
-      state._update_all = count_leaves(state._update_all, "update", leaves)
-      state._match = count_leaves(state._match, "match", leaves)
     ops, calls[key] = count_ops(env, args.steps, args.warmup)
     env.close()
     per_step[key] = {
@@ -338,18 +333,16 @@ def main() -> None:
     f"host syncs per env step (nonzero, item, tolist): vanilla {syncs['vanilla']:g}, "
     f"psm {syncs['psm']:g}"
   )
-  step, update, match = (
+  step, update, match, upper = (
     per_step["psm"][PARTS[k]][1] / n
-    for k in ("env step", "  all-env update", "gait match")
+    for k in ("env step", "  all-env update", "gait match", "upper-body reward")
   )
-  copies = leaves["update"] + leaves["match"]
-  graphed = step - update - match + 2 + copies
+  graphed = step - update - match - upper + 3
   vanilla = per_step["vanilla"][PARTS["env step"]][1] / n
   print(
     f"with StyleStateCfg.cuda_graph (estimate): {graphed:.0f} launches per PSM env "
-    f"step outside the two graphs (compute ops less the recorded ones, plus 2 "
-    f"replays and {copies} argument copies), Vanilla {vanilla:.0f}: "
-    f"{graphed / vanilla:.3f}x"
+    f"step outside the three graphs (compute ops less the recorded ones, plus 3 "
+    f"replays), Vanilla {vanilla:.0f}: {graphed / vanilla:.3f}x"
   )
 
 

@@ -8,7 +8,7 @@ graphed update is checked against the eager one on the device by
 import pytest
 import torch
 
-from mjlab_psm.mdp.cuda_graph import GraphedFunction
+from mjlab_psm.mdp.cuda_graph import GraphedStep
 
 
 def _with(**fields):
@@ -29,7 +29,7 @@ def test_cuda_graph_and_compile_are_refused_together(make_env):
     make_env("G1-Velocity-PSM", edit=_with(cuda_graph=True, compile=True))
 
 
-def test_graphed_function_refuses_cpu_tensors():
-  graphed = GraphedFunction(lambda x: x + 1)
+def test_graphed_step_refuses_cpu_tensors():
+  x = torch.zeros(3)
   with pytest.raises(ValueError, match="CUDA tensors only"):
-    graphed(torch.zeros(3))
+    GraphedStep(lambda: x.add_(1), state=(x,))

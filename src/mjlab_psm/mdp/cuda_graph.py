@@ -1,63 +1,68 @@
-"""A pure tensor function replayed from one CUDA graph.
+"""A step over tensors that stay in place, replayed from one CUDA graph.
 
 At 4096 envs the GPU env step is launch-bound: PSM's per-step update issues
 hundreds of small kernels, each costing a launch that dwarfs its work. A CUDA
-graph records them once and replays them with one launch.
+graph records them once and replays them with one launch. The step reads and
+writes its tensors where they live (the simulator's arrays, which mjlab keeps
+in place for its own graph, and the state's buffers), so a replay needs no
+copy of arguments in or results out: those copies were a third of what the
+graphs left outside them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import torch
-from torch.utils._pytree import tree_flatten, tree_unflatten
 
 
-class GraphedFunction:
-  """`fn`, recorded as a CUDA graph at its first call and replayed after.
+class GraphedStep:
+  """`step()`, recorded as a CUDA graph at its first call and replayed after.
 
-  `fn` must be pure (its result depends on its tensor arguments only, it
-  writes none of them) and free of host syncs, and every call must pass
-  tensors of the first call's shapes and dtypes. Each call copies its
-  arguments into the graph's own tensors; the tensors it returns belong to
-  the graph and are overwritten by the next call: copy what must persist.
+  `step` takes no arguments and returns nothing: it reads tensors whose
+  storage never moves and writes its results into such tensors in place, with
+  no host sync. `state` lists every tensor it writes; the warm-up runs (cuBLAS
+  and cuDNN set up lazily, which must not be recorded) would advance them, so
+  they are restored before the recording. `sources()` returns the tensors it
+  reads from others' code whose storage could move (a replay would then read
+  stale memory): their addresses are checked at every call.
   """
 
-  def __init__(self, fn: Callable, warmup: int = 3):
-    self.fn, self.warmup = fn, warmup
+  def __init__(
+    self,
+    step: Callable[[], None],
+    state: Sequence[torch.Tensor],
+    sources: Callable[[], Sequence[torch.Tensor]] = tuple,
+    warmup: int = 3,
+  ):
+    if not all(isinstance(x, torch.Tensor) and x.is_cuda for x in state):
+      raise ValueError("a CUDA graph takes CUDA tensors only")
+    self.step, self.state, self.sources, self.warmup = step, state, sources, warmup
     self._graph: torch.cuda.CUDAGraph | None = None
 
-  def __call__(self, *args):
-    leaves, spec = tree_flatten(args)
+  def __call__(self) -> None:
+    addresses = [x.data_ptr() for x in self.sources()]
     if self._graph is None:
-      self._capture(leaves, spec)
-    elif spec != self._spec or any(
-      x.shape != s.shape or x.dtype != s.dtype
-      for x, s in zip(leaves, self._inputs, strict=True)
-    ):
-      raise ValueError("a graphed call got arguments unlike those it was recorded with")
-    for static, x in zip(self._inputs, leaves, strict=True):
-      static.copy_(x)
+      self._record()
+      self._addresses = addresses
+    elif addresses != self._addresses:
+      raise RuntimeError(
+        "a tensor the CUDA graph reads has moved since it was recorded"
+      )
     self._graph.replay()
-    return self._outputs
 
-  def _capture(self, leaves: list, spec) -> None:
-    if not all(isinstance(x, torch.Tensor) and x.is_cuda for x in leaves):
-      raise ValueError("a CUDA graph takes CUDA tensors only")
-    # Normal tensors: calls inside and outside inference mode may copy into them.
+  def _record(self) -> None:
+    device = self.state[0].device
     with torch.inference_mode(False):
-      self._inputs = [x.clone() for x in leaves]
-    self._spec = spec
-    args = tree_unflatten(self._inputs, spec)
-    # Lazy library set-up (cuBLAS and cuDNN workspaces, kept per stream) must
-    # not be recorded: warm up on the stream that then records.
-    device = leaves[0].device
+      before = [x.clone() for x in self.state]
     side = torch.cuda.Stream(device)
     side.wait_stream(torch.cuda.current_stream(device))
     with torch.cuda.device(device), torch.cuda.stream(side):
       for _ in range(self.warmup):
-        self.fn(*args)
+        self.step()
+      for x, saved in zip(self.state, before, strict=True):
+        x.copy_(saved)
     self._graph = torch.cuda.CUDAGraph()
     with torch.cuda.device(device), torch.cuda.graph(self._graph, stream=side):
-      self._outputs = self.fn(*args)
+      self.step()
     torch.cuda.current_stream(device).wait_stream(side)

@@ -9,12 +9,14 @@ reset, and wherever a value is not finite, the reward is 0 (and counted).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import torch
 from mjlab.managers.reward_manager import RewardTermCfg
 
 from mjlab_psm.features.gait import GAIT_NAMES
+from mjlab_psm.mdp.cuda_graph import GraphedStep
 from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
 from mjlab_psm.mdp.style_state import StyleState, index_or_slice
 
@@ -37,7 +39,9 @@ class style_upper_body:
   """r_up = exp(-(1/J) sum_j (q_j - qhat_j)^2 / sigma_j^2) over the upper body.
 
   `sigma` maps joint-name patterns to radians (mjlab's regex-dict style) or is
-  one float for all joints.
+  one float for all joints. Each call returns the term's own buffer, which
+  the next call overwrites (the reward manager only reads it); with
+  `StyleStateCfg.cuda_graph` the call is one replay of a CUDA graph.
   """
 
   def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
@@ -45,19 +49,30 @@ class style_upper_body:
     assert isinstance(state, StyleState), "command_name must name a StyleState term"
     names = [state.layout.target_names[i] for i in range(state.layout.num_upper)]
     sigma = joint_sigmas(cfg.params["sigma"], names)
+    self.state = state
     self.sigma = torch.tensor(sigma, device=env.device)
     self.upper_ids = index_or_slice(
       [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
     )
+    self.reward = torch.zeros(env.num_envs, device=env.device)
+    self._write: Callable[[], None] = self._write_reward
+    if state.cfg.cuda_graph:
+      self._write = GraphedStep(
+        self._write_reward, (self.reward, state.nonfinite_rewards)
+      )
 
   def __call__(
     self, env: ManagerBasedRlEnv, command_name: str, sigma: dict[str, float] | float
   ) -> torch.Tensor:
-    del sigma
-    state: StyleState = env.command_manager.get_term(command_name)
+    del env, command_name, sigma  # read when the term was built
+    self._write()
+    return self.reward
+
+  def _write_reward(self) -> None:
+    state = self.state
     q = state.robot.data.joint_pos[:, self.upper_ids]
     target = state.command[:, : state.layout.num_upper]
-    return _masked(state, pose_kernel(q, target, self.sigma))
+    self.reward.copy_(_masked(state, pose_kernel(q, target, self.sigma)))
 
 
 class style_gait:

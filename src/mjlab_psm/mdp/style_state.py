@@ -29,7 +29,7 @@ from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, foot_contact
 from mjlab_psm.features.layout import FPS, HISTORY_LEN, HORIZON, FeatureLayout
 from mjlab_psm.features.step import history_step, target_step
-from mjlab_psm.mdp.cuda_graph import GraphedFunction
+from mjlab_psm.mdp.cuda_graph import GraphedStep
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.robots import ROBOTS
 
@@ -63,14 +63,16 @@ class StyleStateCfg(CommandTermCfg):
   The first steps compile it; results agree with eager ones to float
   rounding. The predictor call is not compiled."""
   cuda_graph: bool = False
-  """Replay the per-step update of all envs (features, predictor query,
-  online errors) and the gait match from CUDA graphs, recorded at their first
-  call: one launch each where eager code issues hundreds (the GPU step is
+  """Replay the per-step update of all envs (simulator reads, features,
+  predictor query, online errors, buffer writes), the gait match and the
+  `style_upper_body` reward from CUDA graphs, recorded at their first call:
+  one launch each where eager code issues hundreds (the GPU step is
   launch-bound). CUDA devices only; excludes `compile`. A reset's update (some
-  envs) stays eager. On an H100 (4096 envs) it equals the eager update to the
-  bit over 45 steps with resets (`benchmarks/psm_cuda_graph_check.py`) and
-  takes PSM/Vanilla iteration time from 1.16 to 1.11 (1.09 with float16).
-  Off by default until a training run has used it."""
+  envs) stays eager. `benchmarks/psm_cuda_graph_check.py` compares every
+  replay with the eager code on a GPU; this in-place version has not passed
+  it yet (the first, which copied arguments in and results out, did, and
+  took PSM/Vanilla iteration time from 1.16 to 1.11 on an H100, 1.09 with
+  float16). Off by default until a training run has used it."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -151,9 +153,17 @@ class StyleState(CommandTerm):
     # test's checker) is the one the per-step update calls.
     self._update_all = partial(self._step, lambda *a: self._advance(*a))
     self._update_eager = partial(self._step, self._advance_eager)
+    self._write_all: Callable[[], None] = partial(self._write_update, None)
+    self._write_gait: Callable[[], None] = self._write_gait_rewards
     if cfg.cuda_graph:
-      self._update_all = GraphedFunction(self._update_all)
-      self._match = GraphedFunction(self._match)
+      # The twist command is the one tensor read whose storage this project
+      # does not keep in place.
+      self._write_all = GraphedStep(
+        self._write_all, self._update_state(), self._twist_source
+      )
+      self._write_gait = GraphedStep(
+        self._write_gait, (self._gait_rewards, self.nonfinite_rewards)
+      )
 
   @property
   def command(self) -> torch.Tensor:
@@ -177,12 +187,16 @@ class StyleState(CommandTerm):
     forecast is valid or the error is NaN; those NaN are counted here.
     """
     if self._rewards_at != self._env.common_step_counter:
-      self._gait_rewards, nan_count = self._match(
-        self._present(), self.command, self.forecast_valid, self.gait_sigma
-      )
-      self.nonfinite_rewards += nan_count
+      self._write_gait()
       self._rewards_at = self._env.common_step_counter
     return self._gait_rewards
+
+  def _write_gait_rewards(self) -> None:
+    rewards, nan_count = self._match(
+      self._present(), self.command, self.forecast_valid, self.gait_sigma
+    )
+    self._gait_rewards.copy_(rewards)
+    self.nonfinite_rewards += nan_count
 
   def _present(self) -> tuple:
     """`measure_now`'s arguments for the current pose of all envs."""
@@ -242,6 +256,32 @@ class StyleState(CommandTerm):
     }
 
   def _update_command(self, env_ids: torch.Tensor | None) -> None:
+    if env_ids is None:
+      self._write_all()
+    else:
+      self._write_update(env_ids)
+
+  def _twist_source(self) -> tuple[torch.Tensor]:
+    return (self._env.command_manager.get_command(self.cfg.twist_command_name),)
+
+  def _update_state(self) -> tuple[torch.Tensor, ...]:
+    """Every tensor `_write_update` writes."""
+    return (
+      self.history,
+      self.measured,
+      self.contacts,
+      self.cues,
+      self.steps,
+      self.forecast,
+      self.forecast_valid,
+      self.prev_foot_pos,
+      self._err_sum,
+      self._err_steps,
+      self.nonfinite_count,
+    )
+
+  def _write_update(self, env_ids: torch.Tensor | None) -> None:
+    """Advance the buffers of `env_ids` (None: all) in place."""
     # `x[...]` is one alias op where `x[:]` takes a slice and a stride op.
     ids = ... if env_ids is None else env_ids
     k = self._kinematics(ids)
