@@ -194,8 +194,6 @@ def build(
   wrapped by `wrap(fn, label)` (but the predictor inside a CUDA graph)."""
   from mjlab.envs import ManagerBasedRlEnv
 
-  from mjlab_psm.mdp.rewards import style_upper_body
-
   cfg = benchmark_env_cfg(
     task,
     num_envs,
@@ -204,23 +202,28 @@ def build(
     cuda_graph=cuda_graph,
     fused_style=fused_style,
   )
-  # r_up's graphed part is bound when its term is built (by the reward
-  # manager, or inside the fused term): wrapped on the class for the build.
-  unwrapped = style_upper_body._write_reward
-  style_upper_body._write_reward = wrap(unwrapped, PARTS["upper-body reward"])
-  try:
-    env = ManagerBasedRlEnv(cfg, device=device)
-  finally:
-    style_upper_body._write_reward = unwrapped
+  env = ManagerBasedRlEnv(cfg, device=device)
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
   if "psm" in env.command_manager.active_terms:
     state = env.command_manager.get_term("psm")
     state._update_command = wrap(state._update_command, PARTS["StyleState update"])
     state._write_all = wrap(state._write_all, PARTS["  all-env update"])
     state._write_gait = wrap(state._write_gait, PARTS["gait match"])
+    for term in upper_body_terms(env):
+      term._write = wrap(term._write, PARTS["upper-body reward"])
     if not cuda_graph:  # recorded in the update's graph: no syncs inside it
       state.predictor = wrap(state.predictor, PARTS["  predictor call"])
   return env
+
+
+def upper_body_terms(env) -> list:
+  """The env's `style_upper_body` term objects (a fused term holds its own)."""
+  from mjlab_psm.mdp.rewards import style_upper_body
+
+  rm = env.reward_manager
+  funcs = [rm.get_term_cfg(name).func for name in rm.active_terms]
+  funcs += [f for func in funcs for _, f, _ in getattr(func, "others", ())]
+  return [f for f in funcs if isinstance(f, style_upper_body)]
 
 
 def count_ops(env, steps: int, warmup: int) -> tuple[dict[str, Counter], Counter]:
