@@ -78,14 +78,14 @@ def main() -> None:
   state._write_all = checked(
     state._write_all,
     partial(state._write_update, None),
-    state._update_state(),
+    state._update_writes(),
     UPDATE,
     worst,
   )
   state._write_gait = checked(
     state._write_gait,
     state._write_gait_rewards,
-    (state._gait_rewards, state.nonfinite_rewards),
+    state._gait_writes(),
     GAIT,
     worst,
   )
@@ -93,7 +93,7 @@ def main() -> None:
   r_up._write = checked(
     r_up._write,
     r_up._write_reward,
-    (r_up.reward, state.nonfinite_rewards),
+    r_up._writes(),
     UPPER,
     worst,
   )

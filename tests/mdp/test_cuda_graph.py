@@ -1,9 +1,12 @@
-"""`StyleStateCfg.cuda_graph` on the CPU: refused with a clear reason.
+"""`StyleStateCfg.cuda_graph` on the CPU: refused with a clear reason, and
+the graphed writers' contract checked on their eager code.
 
 CUDA graphs need a GPU, which the tests never see (conftest hides it); the
 graphed update is checked against the eager one on the device by
 `benchmarks/psm_cuda_graph_check.py`.
 """
+
+from functools import partial
 
 import pytest
 import torch
@@ -33,3 +36,69 @@ def test_graphed_step_refuses_cpu_tensors():
   x = torch.zeros(3)
   with pytest.raises(ValueError, match="CUDA tensors only"):
     GraphedStep(lambda: x.add_(1), state=(x,))
+
+
+def _same(a: torch.Tensor, b: torch.Tensor) -> bool:
+  """Equal, NaN where NaN."""
+  return bool(((a == b) | (a.isnan() & b.isnan())).all())
+
+
+def test_graphed_writers_name_every_tensor_they_write(make_env):
+  """`GraphedStep` restores only the tensors it is told a step writes after
+  its warm-up runs (three real steps): a tensor written but not named would
+  be advanced four times on the first GPU step. Each writer runs eagerly
+  here, after a perturbation that makes every output it has move (a new
+  twist command, a contact window the roll changes, moved feet, NaN for the
+  counters);
+  each tensor of the state or the r_up term it changes must be named."""
+  env = make_env(
+    "G1-Velocity-PSM", num_envs=2, edit=lambda cfg: cfg.curriculum.pop("style")
+  )
+  action = torch.zeros(env.num_envs, env.action_manager.total_action_dim)
+  for _ in range(30):  # 25 steps of history: forecasts and rewards are live
+    env.step(action)
+  state = env.command_manager.get_term("psm")
+  r_up = env.reward_manager.get_term_cfg("style_upper_body").func
+  target = state.forecast[:, state.cfg.forecast_step]
+  nan = float("nan")
+
+  def perturb_update():
+    env.command_manager.get_command("twist")[:, 0] += 0.2
+    state.contacts[:, 0::2], state.contacts[:, 1::2] = True, False
+    state.history[1, -1, 0] = nan  # counted, and env 1's forecast invalid
+    state.prev_foot_pos += 0.01  # the write sets it to this pose's feet
+
+  def perturb_gait():
+    target[0, state.layout.num_upper] = nan
+
+  def perturb_r_up():
+    target[0, 0] = nan
+
+  writers = {
+    "update": (
+      perturb_update,
+      partial(state._write_update, None),
+      state._update_writes(),
+    ),
+    "gait": (perturb_gait, state._write_gait_rewards, state._gait_writes()),
+    "r_up": (perturb_r_up, r_up._write_reward, r_up._writes()),
+  }
+  tensors = {
+    f"{type(owner).__name__}.{name}": t
+    for owner in (state, r_up)
+    for name, t in vars(owner).items()
+    if isinstance(t, torch.Tensor)
+  }
+  for writer, (perturb, write, named) in writers.items():
+    env.step(action)  # a new pose
+    assert state.forecast_valid[0]  # (env 1's history keeps the update's NaN)
+    perturb()
+    before = {k: t.clone() for k, t in tensors.items()}
+    write()
+    changed = {k for k, t in tensors.items() if not _same(before[k], t)}
+    named_ids = {id(t) for t in named}
+    assert {k for k in changed if id(tensors[k]) not in named_ids} == set(), writer
+    unchanged = [
+      k for k, t in tensors.items() if id(t) in named_ids and k not in changed
+    ]
+    assert not unchanged, f"{writer}: perturbation left {unchanged} as they were"

@@ -57,9 +57,7 @@ class style_upper_body:
     self.reward = torch.zeros(env.num_envs, device=env.device)
     self._write: Callable[[], None] = self._write_reward
     if state.cfg.cuda_graph:
-      self._write = GraphedStep(
-        self._write_reward, (self.reward, state.nonfinite_rewards)
-      )
+      self._write = GraphedStep(self._write_reward, self._writes())
 
   def __call__(
     self, env: ManagerBasedRlEnv, command_name: str, sigma: dict[str, float] | float
@@ -67,6 +65,10 @@ class style_upper_body:
     del env, command_name, sigma  # read when the term was built
     self._write()
     return self.reward
+
+  def _writes(self) -> tuple[torch.Tensor, ...]:
+    """Every tensor `_write_reward` writes."""
+    return self.reward, self.state.nonfinite_rewards
 
   def _write_reward(self) -> None:
     state = self.state

@@ -159,11 +159,9 @@ class StyleState(CommandTerm):
       # The twist command is the one tensor read whose storage this project
       # does not keep in place.
       self._write_all = GraphedStep(
-        self._write_all, self._update_state(), self._twist_source
+        self._write_all, self._update_writes(), self._twist_source
       )
-      self._write_gait = GraphedStep(
-        self._write_gait, (self._gait_rewards, self.nonfinite_rewards)
-      )
+      self._write_gait = GraphedStep(self._write_gait, self._gait_writes())
 
   @property
   def command(self) -> torch.Tensor:
@@ -190,6 +188,10 @@ class StyleState(CommandTerm):
       self._write_gait()
       self._rewards_at = self._env.common_step_counter
     return self._gait_rewards
+
+  def _gait_writes(self) -> tuple[torch.Tensor, ...]:
+    """Every tensor `_write_gait_rewards` writes."""
+    return self._gait_rewards, self.nonfinite_rewards
 
   def _write_gait_rewards(self) -> None:
     rewards, nan_count = self._match(
@@ -264,7 +266,7 @@ class StyleState(CommandTerm):
   def _twist_source(self) -> tuple[torch.Tensor]:
     return (self._env.command_manager.get_command(self.cfg.twist_command_name),)
 
-  def _update_state(self) -> tuple[torch.Tensor, ...]:
+  def _update_writes(self) -> tuple[torch.Tensor, ...]:
     """Every tensor `_write_update` writes."""
     return (
       self.history,
