@@ -10,6 +10,8 @@ from functools import partial
 
 import pytest
 import torch
+from torch.utils._python_dispatch import TorchDispatchMode
+from torch.utils._pytree import tree_flatten
 
 from mjlab_psm.mdp.cuda_graph import GraphedStep
 
@@ -102,3 +104,64 @@ def test_graphed_writers_name_every_tensor_they_write(make_env):
       k for k, t in tensors.items() if id(t) in named_ids and k not in changed
     ]
     assert not unchanged, f"{writer}: perturbation left {unchanged} as they were"
+
+
+class _ReadStorages(TorchDispatchMode):
+  """Storages an op reads that no earlier op under this mode produced: what a
+  CUDA graph of the code would read from outside itself."""
+
+  def __init__(self):
+    super().__init__()
+    self.made: set[int] = set()
+    self.read: set[int] = set()
+
+  def __torch_dispatch__(self, func, types, args=(), kwargs=None):
+    # `torch.tensor(...)` in the code lifts a constant it made itself.
+    seen = self.made if func is torch.ops.aten.lift_fresh.default else self.read
+    for x in tree_flatten((args, kwargs or {}))[0]:
+      if isinstance(x, torch.Tensor) and _address(x) not in self.made:
+        seen.add(_address(x))
+    out = func(*args, **(kwargs or {}))
+    self.made.update(
+      _address(y) for y in tree_flatten(out)[0] if isinstance(y, torch.Tensor)
+    )
+    return out
+
+
+def _address(x: torch.Tensor) -> int:
+  return x.untyped_storage().data_ptr()
+
+
+def test_graphed_writers_read_tensors_that_stay_in_place(make_env):
+  """A replay reads the addresses its recording read: what each writer reads
+  from outside itself must be the same storages step after step, resets
+  between them included (time-outs every 35 steps here)."""
+
+  def short(cfg):
+    cfg.curriculum.pop("style")
+    cfg.episode_length_s = 0.7
+
+  env = make_env("G1-Velocity-PSM", num_envs=2, edit=short)
+  state = env.command_manager.get_term("psm")
+  r_up = env.reward_manager.get_term_cfg("style_upper_body").func
+  writers = {
+    "update": partial(state._write_update, None),
+    "gait": state._write_gait_rewards,
+    "r_up": r_up._write_reward,
+  }
+  action = torch.zeros(env.num_envs, env.action_manager.total_action_dim)
+  reads, resets = [], 0
+  for step in range(80):
+    _, _, terminated, truncated, _ = env.step(action)
+    resets += int(terminated.sum() + truncated.sum())
+    if step in (30, 79):
+      read = {}
+      for name, write in writers.items():
+        with _ReadStorages() as mode:
+          write()
+        read[name] = mode.read
+      reads.append(read)
+  assert resets > 0, "no reset between the two looks"
+  for name in writers:
+    assert reads[0][name], name
+    assert reads[0][name] == reads[1][name], name
