@@ -3,7 +3,10 @@
 import pytest
 import torch
 
+from mjlab_psm.features.command import smooth_twist
+from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.layout import HISTORY_LEN
+from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import WalkingFilterCfg, load_lafan1_csv, walking_segments
@@ -97,10 +100,12 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
   """Replaying a held-out clip scores higher r_up than the same replay with the
   upper body frozen at the default pose.
 
-  The held-out subject's posture differs from the training subjects', which
-  keeps the gap moderate (bundled swing-only predictor: 0.56 vs 0.43 on this
-  segment; the previous one: about 0.42 vs 0.36); the test guards its
-  direction, the closing notes track its size.
+  The twist command is the clip's own (its yaw-frame root twist smoothed over
+  a gait cycle, as the predictor's training commands are), held constant at
+  each step as a velocity command is; a random command would make the
+  forecast, and the figures, change from run to run. The held-out subject's
+  posture differs from the training subjects', which keeps the gap moderate;
+  the test guards its direction, the closing notes track its size.
   """
   clip = load_lafan1_csv(shared_clips_dir / "walk1_subject2.csv")
   seg = walking_segments(clip, WalkingFilterCfg())[0].segment(0, 500)
@@ -108,6 +113,9 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
   state = env.command_manager.get_term("psm")
   term = env.reward_manager.get_term_cfg("style_upper_body")
   rep = ClipReplay(env, seg, G1)
+  root_quat = torch.as_tensor(seg.root_quat, dtype=torch.float32)
+  twist = smooth_twist(yaw_frame_twist(root_quat, *root_velocity(seg)), SMOOTH_WINDOW)
+  command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
   default = state.robot.data.default_joint_pos[0, state.joint_ids]
   means = {}
   for mode in ("mocap", "frozen"):
@@ -121,6 +129,7 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
       rep.write(t, joint_pos=q)
       if state.forecast_valid[0]:
         rewards.append(term.func(env, **term.params)[0].item())
+      command[:] = twist[t]
       state.compute(dt=env.step_dt)
     means[mode] = sum(rewards) / len(rewards)
   print(
