@@ -6,16 +6,19 @@ the per-step update, the gait match and the upper-body reward is repeated
 by the eager code from the same state (the tensors they write are saved and
 restored around the replay). Prints the largest difference per written
 tensor and exits 1 if a float differs by more than --atol or any flag or
-count differs. The tests
-cannot do this: they never see a GPU. Time it with `psm_overhead.py
---cuda-graph`.
+count differs. The tests cannot do this: they never see a GPU. `--device
+cpu` is a dry run of the plumbing with the graphs off (the "graphed" side is
+then the eager code itself), which the tests run so that a broken script
+costs no device time. Time it with `psm_overhead.py --cuda-graph`.
 
     python benchmarks/psm_cuda_graph_check.py --num-envs 4096
+    python benchmarks/psm_cuda_graph_check.py --device cpu --num-envs 4 --steps 40
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from functools import partial
@@ -63,15 +66,19 @@ def main() -> None:
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--steps", type=int, default=60)
   ap.add_argument("--atol", type=float, default=1e-4)
+  ap.add_argument("--device", choices=("cuda", "cpu"), default="cuda")
   args = ap.parse_args()
+  device, dry_run = args.device, args.device == "cpu"
+  if dry_run:
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""  # before torch or Warp start
 
   import torch
   from mjlab.envs import ManagerBasedRlEnv
   from psm_step_ops import benchmark_env_cfg
 
-  cfg = benchmark_env_cfg("G1-Velocity-PSM", args.num_envs, cuda_graph=True)
+  cfg = benchmark_env_cfg("G1-Velocity-PSM", args.num_envs, cuda_graph=not dry_run)
   cfg.episode_length_s = 0.7  # 35 steps: 25 of history, then paid rewards
-  env = ManagerBasedRlEnv(cfg, device="cuda")
+  env = ManagerBasedRlEnv(cfg, device=device)
   state = env.command_manager.get_term("psm")
   worst: dict = {}
   # The unwrapped writers are the eager code the graphs recorded.
@@ -97,13 +104,13 @@ def main() -> None:
     UPPER,
     worst,
   )
-  gen = torch.Generator(device="cuda").manual_seed(0)
+  gen = torch.Generator(device=device).manual_seed(0)
   dim = env.action_manager.total_action_dim
   resets = paid = 0
   env.reset()
   with torch.inference_mode():  # as in rsl-rl's rollouts
     for _ in range(args.steps):
-      action = torch.rand(args.num_envs, dim, generator=gen, device="cuda")
+      action = torch.rand(args.num_envs, dim, generator=gen, device=device)
       _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
       resets += int(terminated.sum() + truncated.sum())
       paid += int(state.forecast_valid.sum())
@@ -118,7 +125,12 @@ def main() -> None:
     failed |= bad
     kind = "max |diff|" if is_float else "mismatches"
     print(f"  {name:<20} {kind} {diff:.3g}{'  FAIL' if bad else ''}")
-  print("FAIL" if failed else "ok: graphed == eager")
+  verdict = (
+    "ok: eager == eager (CPU dry run, graphs off)"
+    if dry_run
+    else "ok: graphed == eager"
+  )
+  print("FAIL" if failed else verdict)
   sys.exit(1 if failed else 0)
 
 

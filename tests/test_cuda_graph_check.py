@@ -1,0 +1,27 @@
+"""`benchmarks/psm_cuda_graph_check.py`, run on the CPU with the graphs off.
+
+It is the one check of the CUDA graphs, and it runs only where device time is
+spent: a rename it misses would cost a device call to find. The dry run takes
+every path but the graphs themselves: each writer wrapped, every written
+tensor compared, resets and paid forecasts counted.
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(__file__).parents[1] / "benchmarks" / "psm_cuda_graph_check.py"
+
+
+def test_graph_check_dry_run_compares_every_written_tensor():
+  env = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
+  args = ["--device", "cpu", "--num-envs", "4", "--steps", "40"]
+  done = subprocess.run(
+    [sys.executable, str(SCRIPT), *args], env=env, capture_output=True, text=True
+  )
+  assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+  lines = done.stdout.splitlines()
+  compared = [line for line in lines if "max |diff|" in line or "mismatches" in line]
+  assert len(compared) == 15, compared
+  assert lines[-1].startswith("ok: eager == eager")
