@@ -12,10 +12,9 @@ the held-twist function itself, must agree exactly.
 import pytest
 import torch
 
-from mjlab_psm.features.command import command_cues, constant_twist, smooth_twist
-from mjlab_psm.features.frames import yaw_frame_twist
+from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.offline import SMOOTH_WINDOW, clip_features, root_velocity
+from mjlab_psm.features.offline import clip_features, command_twist
 from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import (
   RobotKinematics,
@@ -35,9 +34,7 @@ def replay(shared_clips_dir, make_env):
   env = make_env("G1-Velocity-PSM", num_envs=2, play=True)
   state = env.command_manager.get_term("psm")
   twist_term = env.command_manager.get_term("twist")
-  lin, ang = root_velocity(seg)
-  twist = yaw_frame_twist(torch.as_tensor(seg.root_quat, dtype=torch.float32), lin, ang)
-  held = smooth_twist(twist, SMOOTH_WINDOW)
+  held = command_twist(seg)
   rep = ClipReplay(env, seg, G1)
   state.reset(torch.arange(env.num_envs))
   online = {"history": [], "target": [], "command": []}

@@ -3,10 +3,8 @@
 import pytest
 import torch
 
-from mjlab_psm.features.command import smooth_twist
-from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.layout import HISTORY_LEN
-from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity
+from mjlab_psm.features.offline import command_twist
 from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import WalkingFilterCfg, load_lafan1_csv, walking_segments
@@ -113,8 +111,7 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
   state = env.command_manager.get_term("psm")
   term = env.reward_manager.get_term_cfg("style_upper_body")
   rep = ClipReplay(env, seg, G1)
-  root_quat = torch.as_tensor(seg.root_quat, dtype=torch.float32)
-  twist = smooth_twist(yaw_frame_twist(root_quat, *root_velocity(seg)), SMOOTH_WINDOW)
+  twist = command_twist(seg)
   command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
   default = state.robot.data.default_joint_pos[0, state.joint_ids]
   means = {}

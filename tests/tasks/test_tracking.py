@@ -24,8 +24,7 @@ from mjlab.tasks.tracking.config.g1.env_cfgs import unitree_g1_flat_tracking_env
 from mjlab.tasks.tracking.mdp import MotionCommand
 from mjlab.utils.lab_api.math import quat_from_euler_xyz, quat_mul
 
-from mjlab_psm.features.frames import yaw_frame_twist
-from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
+from mjlab_psm.features.offline import command_twist
 from mjlab_psm.mdp.tracking import tracking_npz
 from mjlab_psm.motion import kinematics_for, load_clip, write_bones_seed_csv
 from mjlab_psm.robots import G1
@@ -172,9 +171,7 @@ def test_twist_follows_clip(env: ManagerBasedRlEnv, clip_csv: Path) -> None:
 
   # What `features` makes of the clip's velocity, frame by frame.
   clip = load_clip(clip_csv)
-  lin, ang = root_velocity(clip)
-  quat = torch.as_tensor(clip.root_quat, dtype=torch.float32)
-  table = smooth_twist(yaw_frame_twist(quat, lin, ang), SMOOTH_WINDOW)
+  table = command_twist(clip)
   twist = env.command_manager.get_command("twist")
   torch.testing.assert_close(twist, table[steps], atol=1e-4, rtol=0)
 

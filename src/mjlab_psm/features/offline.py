@@ -44,6 +44,18 @@ def root_velocity(clip: Clip) -> tuple[torch.Tensor, torch.Tensor]:
   return lin.float(), ang.float()
 
 
+def root_twist(clip: Clip) -> torch.Tensor:
+  """(T, 3) the root's twist (vx, vy, wz) in its own yaw frame."""
+  lin, ang = root_velocity(clip)
+  return yaw_frame_twist(torch.as_tensor(clip.root_quat, dtype=torch.float32), lin, ang)
+
+
+def command_twist(clip: Clip) -> torch.Tensor:
+  """(T, 3) the clip's twist as a velocity command: `root_twist` smoothed over
+  a gait cycle, as the predictor's training commands are."""
+  return smooth_twist(root_twist(clip), SMOOTH_WINDOW)
+
+
 def clip_features(
   clip: Clip,
   kin: ClipKinematics,
@@ -57,8 +69,7 @@ def clip_features(
   joints = torch.as_tensor(clip.joint_pos, dtype=f32)
   foot_pos = torch.as_tensor(kin.foot_pos_w, dtype=f32)
   foot_quat = torch.as_tensor(kin.foot_quat_w, dtype=f32)
-  lin, ang = root_velocity(clip)
-  twist = yaw_frame_twist(root_quat, lin, ang)
+  twist = root_twist(clip)
   contact = foot_contact(foot_pos, clip.fps, rule)
   duty = duty_cycle(contact, rule.duty_window)
   dt = 1.0 / clip.fps

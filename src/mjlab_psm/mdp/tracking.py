@@ -28,8 +28,7 @@ from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.managers.scene_entity_config import SceneEntityCfg
 from mjlab.tasks.tracking.mdp import MotionCommand, MotionCommandCfg
 
-from mjlab_psm.features.frames import yaw_frame_twist
-from mjlab_psm.features.offline import SMOOTH_WINDOW, root_velocity, smooth_twist
+from mjlab_psm.features.offline import command_twist
 from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.ingest import CONTROL_FPS
@@ -119,9 +118,7 @@ def reference_twist(motion: MotionCommand, dt: float) -> torch.Tensor:
     root_quat=m.body_quat_w[:, 0].cpu().numpy(),
     joint_pos=m.joint_pos.cpu().numpy(),
   )
-  lin, ang = root_velocity(clip)
-  twist = yaw_frame_twist(torch.as_tensor(clip.root_quat).float(), lin, ang)
-  return smooth_twist(twist, SMOOTH_WINDOW).to(motion.device)
+  return command_twist(clip).to(motion.device)
 
 
 @dataclass(kw_only=True)
