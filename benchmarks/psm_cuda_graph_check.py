@@ -9,9 +9,11 @@ tensor and exits 1 if a float differs by more than --atol or any flag or
 count differs. The tests cannot do this: they never see a GPU. `--device
 cpu` is a dry run of the plumbing with the graphs off (the "graphed" side is
 then the eager code itself), which the tests run so that a broken script
-costs no device time. Time it with `psm_overhead.py --cuda-graph`.
+costs no device time. `--compile`: the graphs record torch.compile's
+kernels, and the reference stays the eager code (on the CPU: compiled vs
+eager, graphs off). Time it with `psm_overhead.py --cuda-graph [--compile]`.
 
-    python benchmarks/psm_cuda_graph_check.py --num-envs 4096
+    python benchmarks/psm_cuda_graph_check.py --num-envs 4096 [--compile]
     python benchmarks/psm_cuda_graph_check.py --device cpu --num-envs 4 --steps 40
 """
 
@@ -61,12 +63,36 @@ def checked(
   return run
 
 
+def eager(owner, write: Callable[[], None], **eager_fns) -> Callable[[], None]:
+  """`write` with `owner`'s compiled functions (`--compile`), named by
+  `eager_fns`, swapped for those eager versions: the reference is the eager
+  code, whatever the graphs recorded."""
+
+  def run() -> None:
+    compiled = {name: getattr(owner, name) for name in eager_fns}
+    for name, fn in eager_fns.items():
+      setattr(owner, name, fn)
+    try:
+      write()
+    finally:
+      for name, fn in compiled.items():
+        setattr(owner, name, fn)
+
+  return run
+
+
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("--num-envs", type=int, default=4096)
   ap.add_argument("--steps", type=int, default=60)
   ap.add_argument("--atol", type=float, default=1e-4)
   ap.add_argument("--device", choices=("cuda", "cpu"), default="cuda")
+  ap.add_argument(
+    "--compile",
+    action="store_true",
+    help="the graphs record torch.compile's kernels (StyleStateCfg.compile); "
+    "on the CPU: compiled == eager",
+  )
   args = ap.parse_args()
   device, dry_run = args.device, args.device == "cpu"
   if dry_run:
@@ -76,22 +102,35 @@ def main() -> None:
   from mjlab.envs import ManagerBasedRlEnv
   from psm_step_ops import benchmark_env_cfg
 
-  cfg = benchmark_env_cfg("G1-Velocity-PSM", args.num_envs, cuda_graph=not dry_run)
+  from mjlab_psm.mdp.rewards import masked_pose_reward
+
+  cfg = benchmark_env_cfg(
+    "G1-Velocity-PSM",
+    args.num_envs,
+    compile_features=args.compile,
+    cuda_graph=not dry_run,
+  )
   cfg.episode_length_s = 0.7  # 35 steps: 25 of history, then paid rewards
   env = ManagerBasedRlEnv(cfg, device=device)
   state = env.command_manager.get_term("psm")
   worst: dict = {}
-  # The unwrapped writers are the eager code the graphs recorded.
+  # The reference: the unwrapped writers (what the graphs recorded) with the
+  # eager functions in them.
+  eager_state = {
+    "_advance": state._advance_eager,
+    "_finish": state._finish_eager,
+    "_match": state._match_eager,
+  }
   state._write_all = checked(
     state._write_all,
-    partial(state._write_update, None),
+    eager(state, partial(state._write_update, None), **eager_state),
     state._update_writes(),
     UPDATE,
     worst,
   )
   state._write_gait = checked(
     state._write_gait,
-    state._write_gait_rewards,
+    eager(state, state._write_gait_rewards, **eager_state),
     state._gait_writes(),
     GAIT,
     worst,
@@ -99,7 +138,7 @@ def main() -> None:
   r_up = env.reward_manager.get_term_cfg("style_upper_body").func
   r_up._write = checked(
     r_up._write,
-    r_up._write_reward,
+    eager(r_up, r_up._write_reward, _reward=masked_pose_reward),
     r_up._writes(),
     UPPER,
     worst,
@@ -125,11 +164,13 @@ def main() -> None:
     failed |= bad
     kind = "max |diff|" if is_float else "mismatches"
     print(f"  {name:<20} {kind} {diff:.3g}{'  FAIL' if bad else ''}")
-  verdict = (
-    "ok: eager == eager (CPU dry run, graphs off)"
-    if dry_run
-    else "ok: graphed == eager"
-  )
+  checked_side = {
+    (False, False): "graphed",
+    (False, True): "graphed compiled",
+    (True, False): "eager (CPU dry run, graphs off)",
+    (True, True): "compiled (CPU, graphs off)",
+  }[(dry_run, args.compile)]
+  verdict = f"ok: {checked_side} == eager"
   print("FAIL" if failed else verdict)
   sys.exit(1 if failed else 0)
 

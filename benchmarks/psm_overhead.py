@@ -15,14 +15,17 @@ through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
 (`StyleStateCfg.cuda_graph`; recorded in the warm-up), and
 `--fused-style` gives PSM its nine style rewards as one reward term
 (`fused_style.py`, benchmark only) and times it beside the same PSM with
-nine (`psm_unfused`), and `--with-default-psm` times PSM with none of these
-in the same rounds too.
+nine (`psm_unfused`), `--with-uncompiled-psm` times the same PSM without
+`--compile` beside it (`psm_uncompiled`: what compiling gains inside the
+graphs), and `--with-default-psm` times PSM with none of these in the same
+rounds too.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --cuda-graph
     python benchmarks/psm_overhead.py --device cuda --cuda-graph --with-default-psm
     python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --fused-style --with-default-psm
+    python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --compile --with-uncompiled-psm
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
 
@@ -82,11 +85,20 @@ def main() -> None:
     help="also time PSM with the default options (float32, eager) in the same "
     "rounds: what --predictor-dtype, --compile or --cuda-graph gain on this card",
   )
+  ap.add_argument(
+    "--with-uncompiled-psm",
+    action="store_true",
+    help="with --compile, also time the same PSM without it in the same rounds",
+  )
   args = parse_device_args(ap)
+  if args.with_uncompiled_psm and not args.compile:
+    ap.error("--with-uncompiled-psm compares against --compile: pass both")
   options = (args.predictor_dtype, args.compile, args.cuda_graph, args.fused_style)
   jobs = {k: (t, options) for k, t in TASKS.items()}
   if args.fused_style:  # the same PSM with its nine terms, in the same rounds
     jobs["psm_unfused"] = (TASKS["psm"], (*options[:3], False))
+  if args.with_uncompiled_psm:
+    jobs["psm_uncompiled"] = (TASKS["psm"], (options[0], False, *options[2:]))
   if args.with_default_psm:
     jobs["psm_default"] = (TASKS["psm"], ("float32", False, False, False))
   times: dict[str, list[float]] = {k: [] for k in jobs}
@@ -117,7 +129,7 @@ def main() -> None:
     f"fused style rewards: {args.fused_style}"
   )
   for k, v in med.items():
-    print(f"  {k:<11} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
+    print(f"  {k:<14} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
   for k in (k for k in jobs if k != "vanilla"):
     print(f"  {k} / vanilla iteration-time ratio: {med[k] / med['vanilla']:.3f}")
     # Each round's PSM iteration follows its Vanilla one: their ratio cancels

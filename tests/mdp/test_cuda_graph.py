@@ -29,11 +29,6 @@ def test_cuda_graph_on_the_cpu_is_refused(make_env):
     make_env("G1-Velocity-PSM", edit=_with(cuda_graph=True))
 
 
-def test_cuda_graph_and_compile_are_refused_together(make_env):
-  with pytest.raises(ValueError, match="exclude each other"):
-    make_env("G1-Velocity-PSM", edit=_with(cuda_graph=True, compile=True))
-
-
 def test_graphed_step_refuses_cpu_tensors():
   x = torch.zeros(3)
   with pytest.raises(ValueError, match="CUDA tensors only"):

@@ -1,17 +1,16 @@
 """`StyleStateCfg.compile`: the compiled per-step code agrees with the eager one.
 
 A compiled G1-Velocity-PSM env takes random actions in 0.7 s episodes (time-outs
-auto-reset it after a paid style reward); each call of its compiled step and
-gait match (measurement and kernels, as the rewards take it) is repeated by the
-eager function on the same inputs, and the outputs must agree to float
-rounding, step after step, resets included.
+auto-reset it after a paid style reward); each call of its four compiled
+functions (the step's features, the checks after the predictor query, the gait
+match as the rewards take it, the upper-body reward) is repeated by the eager function on the same
+inputs, and the outputs must agree to float rounding, step after step, resets
+included.
 """
-
-from functools import partial
 
 import torch
 
-from mjlab_psm.mdp.style_state import match_now
+from mjlab_psm.mdp.rewards import masked_pose_reward
 
 STEPS = 50
 
@@ -35,11 +34,14 @@ def test_compiled_update_matches_eager(make_env):
 
   env = make_env("G1-Velocity-PSM", num_envs=3, edit=edit)
   state = env.command_manager.get_term("psm")
+  r_up = env.reward_manager.get_term_cfg("style_upper_body").func
   assert state._advance is not state._advance_eager
-  steps, matches = [], []
+  assert r_up._reward is not masked_pose_reward
+  steps, finishes, matches, rewards = [], [], [], []
   state._advance = _checked(state._advance, state._advance_eager, steps)
-  eager_match = partial(match_now, state.layout, state.cfg.contact)
-  state._match = _checked(state._match, eager_match, matches)
+  state._finish = _checked(state._finish, state._finish_eager, finishes)
+  state._match = _checked(state._match, state._match_eager, matches)
+  r_up._reward = _checked(r_up._reward, masked_pose_reward, rewards)
   gen = torch.Generator().manual_seed(0)
   resets = paid = 0
   with torch.inference_mode():  # as in rsl-rl's rollouts
@@ -48,8 +50,9 @@ def test_compiled_update_matches_eager(make_env):
       _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
       resets += int(terminated.sum() + truncated.sum())
       paid += int(state.forecast_valid.sum())
-  assert len(steps) == STEPS and len(matches) == STEPS  # once per step each
-  for out, ref in steps + matches:
+  calls = (steps, finishes, matches, rewards)
+  assert [len(c) for c in calls] == [STEPS] * 4  # once per step each
+  for out, ref in steps + finishes + matches + rewards:
     for a, b in zip(out, ref, strict=True):
       if a.dtype == torch.bool:
         assert torch.equal(a, b)

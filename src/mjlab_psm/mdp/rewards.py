@@ -24,15 +24,18 @@ if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
 
 
-def _masked(state: StyleState, reward: torch.Tensor) -> torch.Tensor:
-  """Zero where no forecast is valid or the reward is NaN, and count the NaN.
+def masked_pose_reward(
+  q: torch.Tensor, target: torch.Tensor, sigma: torch.Tensor, valid: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+  """(r_up, NaN count): the pose kernel, zero where no forecast is `valid` or
+  the reward is NaN.
 
-  The kernels map any error, even an infinite one, into [0, 1] or NaN, so NaN
+  The kernel maps any error, even an infinite one, into [0, 1] or NaN, so NaN
   is the one non-finite value there is to catch.
   """
+  reward = pose_kernel(q, target, sigma)
   nan = torch.isnan(reward)
-  state.nonfinite_rewards += nan.sum()
-  return torch.where(state.forecast_valid & ~nan, reward, 0.0)
+  return torch.where(valid & ~nan, reward, 0.0), nan.sum()
 
 
 class style_upper_body:
@@ -41,7 +44,8 @@ class style_upper_body:
   `sigma` maps joint-name patterns to radians (mjlab's regex-dict style) or is
   one float for all joints. Each call returns the term's own buffer, which
   the next call overwrites (the reward manager only reads it); with
-  `StyleStateCfg.cuda_graph` the call is one replay of a CUDA graph.
+  `StyleStateCfg.cuda_graph` the call is one replay of a CUDA graph, and with
+  `compile` the kernel and mask are compiled.
   """
 
   def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
@@ -55,6 +59,11 @@ class style_upper_body:
       [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
     )
     self.reward = torch.zeros(env.num_envs, device=env.device)
+    self._reward = (
+      torch.compile(masked_pose_reward, dynamic=False)
+      if state.cfg.compile
+      else masked_pose_reward
+    )
     self._write: Callable[[], None] = self._write_reward
     if state.cfg.cuda_graph:
       self._write = GraphedStep(self._write_reward, self._writes())
@@ -74,7 +83,9 @@ class style_upper_body:
     state = self.state
     q = state.robot.data.joint_pos[:, self.upper_ids]
     target = state.command[:, : state.layout.num_upper]
-    self.reward.copy_(_masked(state, pose_kernel(q, target, self.sigma)))
+    reward, nan = self._reward(q, target, self.sigma, state.forecast_valid)
+    self.reward.copy_(reward)
+    state.nonfinite_rewards += nan
 
 
 class style_gait:

@@ -57,22 +57,23 @@ class StyleStateCfg(CommandTermCfg):
   state, rewards and the finiteness checks stay float32."""
   contact: ContactRule = field(default_factory=ContactRule)
   compile: bool = False
-  """Run the per-step feature code and the gait match through `torch.compile`
-  (fused kernels: the GPU step is launch-bound; PSM/Vanilla iteration time
-  1.21 -> 1.18 on an H200, 1.17 -> 1.15 on an H100, no gain on the CPU).
-  The first steps compile it; results agree with eager ones to float
-  rounding. The predictor call is not compiled."""
+  """Run the per-step feature code, the checks after the predictor query and
+  the gait match through `torch.compile`: fused kernels (the GPU step is
+  launch-bound; PSM/Vanilla iteration time 1.21 -> 1.18 on an H200, 1.17 ->
+  1.15 on an H100, no gain on the CPU). The first steps compile it; results
+  agree with eager ones to float rounding. The predictor call is not
+  compiled. With `cuda_graph`, the graphs record the compiled kernels."""
   cuda_graph: bool = False
   """Replay the per-step update of all envs (simulator reads, features,
   predictor query, online errors, buffer writes), the gait match and the
   `style_upper_body` reward from CUDA graphs, recorded at their first call:
   one launch each where eager code issues hundreds (the GPU step is
-  launch-bound). CUDA devices only; excludes `compile`. A reset's update (some
-  envs) stays eager. `benchmarks/psm_cuda_graph_check.py` compares every
-  replay with the eager code on a GPU; this in-place version has not passed
-  it yet (the first, which copied arguments in and results out, did, and
-  took PSM/Vanilla iteration time from 1.16 to 1.11 on an H100, 1.09 with
-  float16). Off by default until a training run has used it."""
+  launch-bound). CUDA devices only. A reset's update (some envs) stays
+  eager. `benchmarks/psm_cuda_graph_check.py` compares every replay with the
+  eager code on a GPU; this in-place version has not passed it yet (the
+  first, which copied arguments in and results out, did, and took PSM/Vanilla
+  iteration time from 1.16 to 1.11 on an H100, 1.09 with float16). Off by
+  default until a training run has used it."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -89,8 +90,6 @@ class StyleState(CommandTerm):
       raise ValueError(
         f"forecast_step must be in [0, {HORIZON}), got {cfg.forecast_step}"
       )
-    if cfg.cuda_graph and cfg.compile:
-      raise ValueError("StyleStateCfg.compile and cuda_graph exclude each other")
     if cfg.cuda_graph and not str(self.device).startswith("cuda"):
       raise ValueError(
         f"StyleStateCfg.cuda_graph needs a CUDA device, not {self.device}"
@@ -141,18 +140,30 @@ class StyleState(CommandTerm):
     """Kernel width per target column, set by the `style_gait` terms (inf: none)."""
     self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
     self._err_steps = torch.zeros(n, device=dev)
-    fns = [
-      partial(f, self.layout, cfg.contact) for f in (advance, measure_now, match_now)
-    ]
-    self._advance_eager = fns[0]
+    eager = (advance, measure_now, match_now)
+    # Each function compiled on its own (not through a shared `partial`, which
+    # dynamo sees as one frame recompiled per function) and for the all-env
+    # batch only: a reset's update runs eagerly.
+    compiled = (
+      [torch.compile(f, dynamic=False) for f in (*eager, finish_step)]
+      if cfg.compile
+      else [*eager, finish_step]
+    )
+    rule = (self.layout, cfg.contact)
+    self._advance_eager = partial(advance, *rule)
     """A reset's update (some envs) runs eagerly: no recompiling per batch size."""
     self._advance, self._measure, self._match = (
-      map(torch.compile, fns) if cfg.compile else fns
+      partial(f, *rule) for f in compiled[:3]
     )
-    # Late-bound: a wrapper put on `_advance` after construction (the compile
-    # test's checker) is the one the per-step update calls.
-    self._update_all = partial(self._step, lambda *a: self._advance(*a))
-    self._update_eager = partial(self._step, self._advance_eager)
+    self._match_eager = partial(match_now, *rule)
+    self._finish = partial(compiled[3], self.layout.num_upper)
+    self._finish_eager = partial(finish_step, self.layout.num_upper)
+    # Late-bound: a wrapper put on `_advance` or `_finish` after construction
+    # (the compile test's checker) is the one the per-step update calls.
+    self._update_all = partial(
+      self._step, lambda *a: self._advance(*a), lambda *a: self._finish(*a)
+    )
+    self._update_eager = partial(self._step, self._advance_eager, self._finish_eager)
     self._write_all: Callable[[], None] = partial(self._write_update, None)
     self._write_gait: Callable[[], None] = self._write_gait_rewards
     if cfg.cuda_graph:
@@ -325,53 +336,30 @@ class StyleState(CommandTerm):
   def _step(
     self,
     advance_fn: Callable,
+    finish_fn: Callable,
     advance_args: tuple,
     target: torch.Tensor,
     valid: torch.Tensor,
   ) -> tuple[torch.Tensor, ...]:
     """One control step of the buffers, pure (so that it may be graphed):
-    `advance_fn(*advance_args)` (`advance` after its layout and rule), the
-    online error of the measurement against the last forecast `target` where
-    it was `valid`, and the next forecast.
+    `advance_fn(*advance_args)` (`advance` after its layout and rule), one
+    batched predictor query, and `finish_fn` (`finish_step` after the
+    upper-body size) on its output.
 
     Returns (history, measured, contacts, cues, steps, forecast,
     forecast_valid, error row, 1 where the error counts, non-finite count).
     """
     history, measured, window, cues = advance_fn(*advance_args)
-    steps = advance_args[-1] + 1
-    upper = self.layout.num_upper
-    err = measured - target
-    rmse = err[:, :upper].square().mean(-1, keepdim=True).sqrt()
-    seen = valid.float()
-    row = torch.cat([rmse, err[:, upper:].abs()], dim=-1) * seen[:, None]
-    forecast, finite = self._predict(history, cues)
-    nonfinite = (~finite).sum()
-    forecast_valid = finite & (steps >= HISTORY_LEN)
+    with torch.no_grad():
+      dt = self._predictor_dtype
+      out = self.predictor(history.to(dt), cues.to(dt))
     return (
       history,
       measured,
       window,
       cues,
-      steps,
-      forecast,
-      forecast_valid,
-      row,
-      seen,
-      nonfinite,
+      *finish_fn(measured, target, valid, advance_args[-1], out, history, cues),
     )
-
-  def _predict(
-    self, history: torch.Tensor, cues: torch.Tensor
-  ) -> tuple[torch.Tensor, torch.Tensor]:
-    """One batched predictor query: (forecast, finite), zero where the input
-    or output is not finite."""
-    with torch.no_grad():
-      dt = self._predictor_dtype
-      out = self.predictor(history.to(dt), cues.to(dt)).float()
-    # x * 0 is 0 exactly where x is finite: one product and one sum check all.
-    both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
-    finite = (both * 0).sum(-1) == 0
-    return torch.where(finite[:, None, None], out, 0.0), finite
 
   def _update_metrics(self) -> None:
     """Errors are accumulated where the measurement happens (`_update_command`)."""
@@ -455,6 +443,39 @@ def advance(
   measured, window = measure_now(layout, rule, k, contacts, prev_foot_pos, steps)
   cues = command_cues(constant_twist(cmd), 1.0 / FPS)
   return history, measured, window, cues
+
+
+def finish_step(
+  num_upper: int,
+  measured: torch.Tensor,
+  target: torch.Tensor,
+  valid: torch.Tensor,
+  steps: torch.Tensor,
+  out: torch.Tensor,
+  history: torch.Tensor,
+  cues: torch.Tensor,
+) -> tuple[torch.Tensor, ...]:
+  """What follows the predictor query `out` (any float dtype) on `history`
+  and `cues`: (steps after this one, forecast, forecast_valid, online error
+  row, 1 where it counts, non-finite count).
+
+  The error row is the upper-body RMSE and each gait descriptor's absolute
+  error of `measured` against the last forecast `target`, zero where that was
+  not `valid`. The forecast is zero, and not valid, where the query's input
+  or output is not finite, or before 25 steps of history exist.
+  """
+  steps = steps + 1
+  err = measured - target
+  rmse = err[:, :num_upper].square().mean(-1, keepdim=True).sqrt()
+  seen = valid.float()
+  row = torch.cat([rmse, err[:, num_upper:].abs()], dim=-1) * seen[:, None]
+  out = out.float()
+  # x * 0 is 0 exactly where x is finite: one product and one sum check all.
+  both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
+  finite = (both * 0).sum(-1) == 0
+  forecast = torch.where(finite[:, None, None], out, 0.0)
+  forecast_valid = finite & (steps >= HISTORY_LEN)
+  return steps, forecast, forecast_valid, row, seen, (~finite).sum()
 
 
 def index_or_slice(ids: list[int], device: str) -> slice | torch.Tensor:
