@@ -59,11 +59,7 @@ class style_upper_body:
       [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
     )
     self.reward = torch.zeros(env.num_envs, device=env.device)
-    self._reward = (
-      torch.compile(masked_pose_reward, dynamic=False)
-      if state.cfg.compile
-      else masked_pose_reward
-    )
+    self._reward = state.compiled(masked_pose_reward)
     self._write: Callable[[], None] = self._write_reward
     if state.cfg.cuda_graph:
       self._write = GraphedStep(self._write_reward, self._writes())

@@ -140,24 +140,15 @@ class StyleState(CommandTerm):
     """Kernel width per target column, set by the `style_gait` terms (inf: none)."""
     self._err_sum = torch.zeros(n, 1 + len(GAIT_NAMES), device=dev)
     self._err_steps = torch.zeros(n, device=dev)
-    eager = (advance, measure_now, match_now)
-    # Each function compiled on its own (not through a shared `partial`, which
-    # dynamo sees as one frame recompiled per function) and for the all-env
-    # batch only: a reset's update runs eagerly.
-    compiled = (
-      [torch.compile(f, dynamic=False) for f in (*eager, finish_step)]
-      if cfg.compile
-      else [*eager, finish_step]
-    )
-    rule = (self.layout, cfg.contact)
+    rule, upper = (self.layout, cfg.contact), self.layout.num_upper
+    self._advance = partial(self.compiled(advance), *rule)
+    self._measure = partial(self.compiled(measure_now), *rule)
+    self._match = partial(self.compiled(match_now), *rule)
+    self._finish = partial(self.compiled(finish_step), upper)
+    # A reset's update (some envs) runs eagerly: no recompiling per batch size.
     self._advance_eager = partial(advance, *rule)
-    """A reset's update (some envs) runs eagerly: no recompiling per batch size."""
-    self._advance, self._measure, self._match = (
-      partial(f, *rule) for f in compiled[:3]
-    )
     self._match_eager = partial(match_now, *rule)
-    self._finish = partial(compiled[3], self.layout.num_upper)
-    self._finish_eager = partial(finish_step, self.layout.num_upper)
+    self._finish_eager = partial(finish_step, upper)
     # Late-bound: a wrapper put on `_advance` or `_finish` after construction
     # (the compile test's checker) is the one the per-step update calls.
     self._update_all = partial(
@@ -173,6 +164,15 @@ class StyleState(CommandTerm):
         self._write_all, self._update_writes(), self._twist_source
       )
       self._write_gait = GraphedStep(self._write_gait, self._gait_writes())
+
+  def compiled(self, fn: Callable) -> Callable:
+    """`fn` through `torch.compile` if `cfg.compile`, else `fn` itself.
+
+    Static shapes: compiled code runs on the all-env batch only. Each function
+    is compiled on its own, not through a shared `partial` (dynamo would see
+    one frame, recompiled per function with dynamic shapes).
+    """
+    return torch.compile(fn, dynamic=False) if self.cfg.compile else fn
 
   @property
   def command(self) -> torch.Tensor:
