@@ -28,4 +28,4 @@ fi
 echo "graphs ok: $graphs_ok, compiled graphs ok: $compiled_ok; timing ${opts[*]}" |
   tee "$out/timing.txt"
 timeout 230 python3 psm_overhead.py --num-envs "$envs" --device cuda --rounds 6 "${opts[@]}" 2>&1 |
-  quiet | tail -14 | tee -a "$out/timing.txt"
+  quiet | tail -8 | tee -a "$out/timing.txt"
