@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 4's GPU figures in one device call, after ../shared/gpu's setup
 # (results/README.md, "Reproduce on the device"): the CUDA-graph check with
-# and without compiled kernels, then PSM vs Vanilla iteration time with the
-# options that passed. Each output lands in $OUT (or ./speed_out).
+# compiled kernels, PSM vs Vanilla iteration time with what ran, then the
+# check without compiled kernels. Each output lands in $OUT (or ./speed_out).
 #
 #   bash benchmarks/gpu_speed.sh [NUM_ENVS]
 set -uo pipefail
@@ -11,21 +11,21 @@ out=$(mkdir -p "${OUT:-speed_out}" && cd "${OUT:-speed_out}" && pwd)
 cd "$(dirname "$0")"
 quiet() { grep -v -e '^\[INFO\]' -e '^[|+]' -e '^Module ' -e 'took .* ms'; }
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader | tee "$out/device.txt"
-timeout 150 python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 2>&1 |
-  quiet | tail -20 | tee "$out/check.txt"
-graphs_ok=$(tail -1 "$out/check.txt" | grep -c '^ok')
 timeout 170 python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 --compile 2>&1 |
   quiet | tail -20 | tee "$out/check_compile.txt"
 compiled_ok=$(tail -1 "$out/check_compile.txt" | grep -c '^ok')
-# Time what passed; the graphs are timed even if the check failed (the
-# figure then says what a fix would gain), the compiled graphs only if they ran.
+# Time what ran: the compiled graphs even if their check failed (the figure
+# then says what a fix would gain), else the uncompiled ones.
 opts=(--cuda-graph --predictor-dtype float16)
 if [ "$compiled_ok" = 1 ] || grep -q 'max |diff|' "$out/check_compile.txt"; then
   opts+=(--compile --with-uncompiled-psm)
 else
   opts+=(--fused-style)
 fi
-echo "graphs ok: $graphs_ok, compiled graphs ok: $compiled_ok; timing ${opts[*]}" |
-  tee "$out/timing.txt"
+echo "compiled graphs ok: $compiled_ok; timing ${opts[*]}" | tee "$out/timing.txt"
 timeout 230 python3 psm_overhead.py --num-envs "$envs" --device cuda --rounds 6 "${opts[@]}" 2>&1 |
   quiet | tail -8 | tee -a "$out/timing.txt"
+# The uncompiled graphs' check last: a call cut short still brings back the
+# compiled check and the timing, the figures the issue asks for.
+timeout 150 python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 2>&1 |
+  quiet | tail -20 | tee "$out/check.txt"
