@@ -10,9 +10,14 @@ envs=${1:-4096}
 out=$(mkdir -p "${OUT:-speed_out}" && cd "${OUT:-speed_out}" && pwd)
 cd "$(dirname "$0")"
 quiet() { grep -v -e '^\[INFO\]' -e '^[|+]' -e '^Module ' -e 'took .* ms'; }
+check() { # output-name seconds [check args...]: every replay against the eager code
+  local name=$1 secs=$2
+  shift 2
+  timeout "$secs" python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 "$@" 2>&1 |
+    quiet | tail -20 | tee "$out/$name.txt"
+}
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader | tee "$out/device.txt"
-timeout 170 python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 --compile 2>&1 |
-  quiet | tail -20 | tee "$out/check_compile.txt"
+check check_compile 170 --compile
 compiled_ok=$(tail -1 "$out/check_compile.txt" | grep -c '^ok')
 # Time what ran: the compiled graphs even if their check failed (the figure
 # then says what a fix would gain), else the uncompiled ones.
@@ -27,5 +32,4 @@ timeout 230 python3 psm_overhead.py --num-envs "$envs" --device cuda --rounds 6 
   quiet | tail -8 | tee -a "$out/timing.txt"
 # The uncompiled graphs' check last: a call cut short still brings back the
 # compiled check and the timing, the figures the issue asks for.
-timeout 150 python3 psm_cuda_graph_check.py --num-envs "$envs" --steps 45 2>&1 |
-  quiet | tail -20 | tee "$out/check.txt"
+check check 150
