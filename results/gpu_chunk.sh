@@ -14,9 +14,10 @@
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
 # Runs on one GPU share it (98 % busy with two), so list only those that
-# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK, RUNS_DIR and ITERATIONS
-# (per run and chunk, default 5000: until the time is up) override the
-# defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4 SAVE_INTERVAL=1 FORK=3).
+# should get this chunk. DEVICE, NUM_ENVS, SAVE_INTERVAL, FORK, RUNS_DIR, ITERATIONS
+# (per run and chunk, default 5000: until the time is up) and OMP_NUM_THREADS
+# (4) override the defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4
+# SAVE_INTERVAL=1 FORK=3 OMP_NUM_THREADS=1).
 # When the time is up, `timeout` sends SIGTERM and each run saves the
 # iteration it has reached (`mjlab_psm.tasks.runner.SavesWhenStopped`).
 # To stop one run at an iteration while another goes on, call the script twice
@@ -46,7 +47,7 @@ run_names=${RUNS:-vanilla psm tracking_walk1_subject2}
 runs=${RUNS_DIR:-/tmp/runs} # where the runs train (a fresh machine's /tmp)
 mkdir -p "$runs" "$out"
 end=$(($(date +%s) + secs))
-export OMP_NUM_THREADS=4
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-4}
 
 launch() { # run-name task [train args...]
   local name=$1 task=$2 seed=()
