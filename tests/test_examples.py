@@ -4,6 +4,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import pytest
 import torch
 
 REPO = Path(__file__).resolve().parents[1]
@@ -41,3 +42,25 @@ def test_style_for_your_task():
   stock = unitree_g1_flat_env_cfg()
   assert set(stock.observations["actor"].terms) == set(cfg.observations["actor"].terms)
   assert actor_dim == (99,)
+
+
+def test_add_psm_style_refuses_tasks_it_would_misread():
+  """Rough terrain, a missing twist command or critic group: a clear error,
+  not style terms that silently measure the wrong thing."""
+  from mjlab.tasks.velocity.config.g1.env_cfgs import (
+    unitree_g1_flat_env_cfg,
+    unitree_g1_rough_env_cfg,
+  )
+
+  from mjlab_psm.tasks.style import PsmStyleCfg, add_psm_style
+
+  with pytest.raises(ValueError, match="flat ground"):
+    add_psm_style(unitree_g1_rough_env_cfg())
+  with pytest.raises(ValueError, match="'velocity'"):
+    add_psm_style(unitree_g1_flat_env_cfg(), PsmStyleCfg(twist_command_name="velocity"))
+  cfg = unitree_g1_flat_env_cfg()
+  del cfg.observations["critic"]
+  with pytest.raises(ValueError, match="critic"):
+    add_psm_style(cfg)
+  add_psm_style(cfg, PsmStyleCfg(critic_sees_target=False))
+  assert "style_upper_body" in cfg.rewards

@@ -41,6 +41,11 @@ def test_style_reward_masked_for_24_steps_then_on(env):
       assert torch.all(r == 0), f"style reward non-zero at step {step}"
     else:
       assert torch.all(r > 0), f"style reward zero at step {step}"
+    # The critic reads the target: zero until it is valid, not a forecast of
+    # zero-padded history.
+    state = env.command_manager.get_term("psm")
+    assert torch.all(state.forecast[~state.forecast_valid] == 0), f"step {step}"
+  assert state.forecast_valid.all() and state.forecast.abs().sum() > 0
 
 
 def test_reset_of_one_env_leaves_others(env):
@@ -185,3 +190,11 @@ def test_two_widths_for_one_gait_descriptor_are_refused(make_env):
   make_env("G1-Velocity-PSM", edit=lambda cfg: add_second_step_length(cfg, same))
   with pytest.raises(ValueError, match="two style_gait terms for step_length"):
     make_env("G1-Velocity-PSM", edit=lambda cfg: add_second_step_length(cfg, 2 * same))
+
+
+def test_a_zero_upper_body_width_is_refused(make_env):
+  def zero_wrist_sigma(cfg):
+    cfg.rewards["style_upper_body"].params["sigma"][".*_wrist_.*"] = 0.0
+
+  with pytest.raises(ValueError, match="sigma must be positive"):
+    make_env("G1-Velocity-PSM", edit=zero_wrist_sigma)

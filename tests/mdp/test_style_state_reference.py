@@ -129,16 +129,22 @@ def test_buffers_match_a_recomputation_from_recorded_poses(run):
 
 def test_forecast_is_the_predictor_on_the_reference_window(run):
   state, snapshots = run
-  for seqs, got, valid in snapshots[-5:]:
+  kinds = set()
+  for seqs, got, valid in snapshots:
     refs = [_reference(state, seq) for seq in seqs]
     with torch.no_grad():
       out = state.predictor(
         torch.stack([r["history"] for r in refs]),
         torch.stack([r["cues"] for r in refs]),
       )
-    torch.testing.assert_close(got["forecast"], out, atol=1e-4, rtol=1e-4)
     want_valid = torch.tensor([len(s) >= HISTORY_LEN for s in seqs])
     assert torch.equal(valid, want_valid)
+    # Before 25 steps of history the forecast is zero, not the predictor's
+    # answer on zero padding.
+    want = torch.where(want_valid[:, None, None], out, 0.0)
+    torch.testing.assert_close(got["forecast"], want, atol=1e-4, rtol=1e-4)
+    kinds.update(want_valid.tolist())
+  assert kinds == {True, False}, "the check needs valid and invalid forecasts"
 
 
 def test_measure_matches_the_update_on_the_same_pose(run):

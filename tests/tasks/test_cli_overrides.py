@@ -44,3 +44,28 @@ def test_reward_weight_flag_of_the_train_command():
   vanilla = Train(task="G1-Velocity-Vanilla", reward_weight={"style_step_length": 1.0})
   with pytest.raises(ValueError, match="no reward term"):
     train_config(vanilla)
+
+
+@pytest.mark.parametrize("task", ["G1-Velocity-PSM", "G1-Tracking"])
+def test_a_curriculum_on_another_iteration_length_is_refused(task):
+  """Thresholds are in PPO iterations: the runner refuses an env whose
+  curriculum converts them with another step count, and the flag the error
+  names fixes it."""
+  from mjlab_psm.tasks.runner import check_curriculum_clock
+
+  def parse(*extra):
+    return tyro.cli(
+      TrainConfig,
+      default=TrainConfig.from_task(task),
+      config=mjlab.TYRO_FLAGS,
+      args=["--agent.num-steps-per-env", "48", *extra],
+    )
+
+  args = parse()
+  with pytest.raises(ValueError, match="counts 24 env steps") as err:
+    check_curriculum_clock(args.env, args.agent.num_steps_per_env)
+  fix = str(err.value).split("set ")[-1].split()
+  args = parse(*fix)
+  check_curriculum_clock(args.env, args.agent.num_steps_per_env)
+  steps = [t.params.get("steps_per_iteration") for t in args.env.curriculum.values()]
+  assert 48 in steps

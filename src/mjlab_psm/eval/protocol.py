@@ -15,17 +15,19 @@ A tracking task (G1-Tracking) cannot follow a velocity schedule: it follows
 its clip. It runs the clip windows of its own clip only (no scripted ones),
 each on the clip's own frames: the warm-up is the `warmup_s` of the clip
 before the window, so that frame `warm` of the trajectory is the window's
-first frame, with the same pushes at the same times. The robot starts on the
-clip in the reference state of the frame before the warm-up, moving as the
-clip does, and after the last step the motion's frame counter sits one past
-the window (`EvalEnv.start`); so a window needs `warm + 1` clip frames before
-it and one after it, and those without them (a walk from the clip's very
-first frames, one ending on its last) are left out for tracking. Its envelope
-pushes land while it follows its clip from the start of its first window
-that leaves room for the envelope's trajectory. Its velocity error is against
-the clip twist its env commands (`ClipTwistCommand`), smoothed over the whole
-clip: within half a smoothing window (0.5 s) of a walking segment's start or
-end it differs a little from the window's u(t), smoothed over the segment.
+first frame, with the same pushes at the same times. The robot starts as its
+task resets it (G1-Tracking: standing at rest, like the velocity tasks; on
+the clip's reference state of the frame before the warm-up where the motion
+command has `reset_to_clip`), and after the last step the motion's frame
+counter sits one past the window (`EvalEnv.start`); so a window needs
+`warm + 1` clip frames before it and one after it, and those without them (a
+walk from the clip's very first frames, one ending on its last) are left out
+for tracking. Its envelope pushes land while it follows its clip from the
+start of its first window that leaves room for the envelope's trajectory.
+Its velocity error is against the clip twist its env commands
+(`ClipTwistCommand`), smoothed over the whole clip: within half a smoothing
+window (0.5 s) of a walking segment's start or end it differs a little from
+the window's u(t), smoothed over the segment.
 """
 
 from __future__ import annotations
@@ -290,8 +292,9 @@ def _recovery_summary(events: list[dict]) -> dict:
 def _per_key(rows: list[dict], key: str) -> dict:
   """Nominal and disturbed figures per value of `key` ("scenario" or "clip").
 
-  Per clip, a tracking policy (its own clip's windows) meets the velocity
-  policies on the same windows.
+  Per clip, a tracking policy meets the velocity policies on its own clip's
+  windows; those it leaves out (no room for its warm-up) the velocity
+  policies still run.
   """
   out = {}
   groups = ("nominal", "disturbed")

@@ -19,6 +19,9 @@ def joint_sigmas(sigma: dict[str, float] | float, names: Sequence[str]) -> list[
   if len(matched) != len(names):
     missing = sorted(set(names) - set(matched))
     raise ValueError(f"sigma gives no width for joints {missing}")
+  bad = {n: v for n, v in zip(matched, values, strict=True) if not v > 0}
+  if bad:
+    raise ValueError(f"sigma must be positive (rad), got {bad}")
   return list(values)
 
 

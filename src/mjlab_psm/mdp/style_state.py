@@ -460,22 +460,27 @@ def finish_step(
   row, 1 where it counts, non-finite count).
 
   The error row is the upper-body RMSE and each gait descriptor's absolute
-  error of `measured` against the last forecast `target`, zero where that was
-  not `valid`. The forecast is zero, and not valid, where the query's input
-  or output is not finite, or before 25 steps of history exist.
+  error of `measured` against the last forecast `target`, zero (and not
+  counted) where that was not `valid` or the error is not finite. The
+  forecast is zero, and not valid, where the query's input or output is not
+  finite, or before 25 steps of history exist.
   """
   steps = steps + 1
   err = measured - target
   rmse = err[:, :num_upper].square().mean(-1, keepdim=True).sqrt()
-  seen = valid.float()
-  row = torch.cat([rmse, err[:, num_upper:].abs()], dim=-1) * seen[:, None]
-  out = out.float()
+  row = torch.cat([rmse, err[:, num_upper:].abs()], dim=-1)
   # x * 0 is 0 exactly where x is finite: one product and one sum check all.
+  # A NaN measurement drops its env from this step's error means, so that a
+  # logged error never turns NaN until the env resets.
+  seen = valid & ((row * 0).sum(-1) == 0)
+  row = torch.where(seen[:, None], row, 0.0)
+  out = out.float()
   both = torch.cat([out.flatten(1), history.flatten(1), cues], dim=-1)
   finite = (both * 0).sum(-1) == 0
-  forecast = torch.where(finite[:, None, None], out, 0.0)
   forecast_valid = finite & (steps >= HISTORY_LEN)
-  return steps, forecast, forecast_valid, row, seen, (~finite).sum()
+  # Zero, not the forecast of a zero-padded history: the critic may read it.
+  forecast = torch.where(forecast_valid[:, None, None], out, 0.0)
+  return steps, forecast, forecast_valid, row, seen.float(), (~finite).sum()
 
 
 def index_or_slice(ids: list[int], device: str) -> slice | torch.Tensor:

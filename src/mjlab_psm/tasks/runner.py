@@ -38,6 +38,20 @@ class TrainingStopped(BaseException):
   so that no library's `except Exception` swallows it."""
 
 
+def check_curriculum_clock(env_cfg, num_steps_per_env: int) -> None:
+  """Refuse a run whose curriculum would convert its PPO-iteration thresholds
+  with another step count than the runner's: with `--agent.num-steps-per-env
+  48` and the default 24, style would come in at half the iterations."""
+  for name, term in (env_cfg.curriculum or {}).items():
+    steps = term.params.get("steps_per_iteration")
+    if steps is not None and steps != num_steps_per_env:
+      raise ValueError(
+        f"curriculum term {name!r} counts {steps} env steps per PPO iteration, "
+        f"the runner {num_steps_per_env} (num_steps_per_env); set "
+        f"--env.curriculum.{name}.params.steps-per-iteration {num_steps_per_env}"
+      )
+
+
 class SavesWhenStopped(VelocityOnPolicyRunner):
   """On SIGTERM, finish the current iteration, save its weights, optimiser and
   step counter as `model_<iteration>.pt` (the name rsl-rl's final save uses),
@@ -47,6 +61,10 @@ class SavesWhenStopped(VelocityOnPolicyRunner):
   logged. Raising from the handler itself could land inside a finaliser or a
   library's `except Exception` (mjlab's ONNX export has one), which would
   swallow the stop and train on; it would also save a half-applied update."""
+
+  def __init__(self, env, train_cfg: dict, *args, **kwargs):
+    check_curriculum_clock(env.unwrapped.cfg, train_cfg["num_steps_per_env"])
+    super().__init__(env, train_cfg, *args, **kwargs)
 
   def learn(self, *args, **kwargs):
     if threading.current_thread() is not threading.main_thread():

@@ -77,8 +77,7 @@ class PsmStyleCfg:
 def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -> None:
   """Add the state, the style rewards and their curriculum to `cfg`, in place."""
   style = style or PsmStyleCfg()
-  if set(style.gait_sigma) != set(GAIT_NAMES):
-    raise ValueError(f"gait_sigma must give each of {GAIT_NAMES}")
+  _check_fits(cfg, style)
   cfg.commands[STATE] = StyleStateCfg(
     predictor_path=style.predictor_path, twist_command_name=style.twist_command_name
   )
@@ -117,6 +116,29 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
       "steps_per_iteration": style.steps_per_iteration,
     },
   )
+
+
+def _check_fits(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg) -> None:
+  """Refuse, with the reason, a task the style terms would misread."""
+  if set(style.gait_sigma) != set(GAIT_NAMES):
+    raise ValueError(f"gait_sigma must give each of {GAIT_NAMES}")
+  if style.twist_command_name not in cfg.commands:
+    raise ValueError(
+      f"PSM reads the velocity command {style.twist_command_name!r}, which the "
+      f"task does not have (commands: {sorted(cfg.commands)}); set "
+      "PsmStyleCfg.twist_command_name"
+    )
+  terrain = cfg.scene.terrain
+  if terrain is not None and terrain.terrain_type != "plane":
+    raise ValueError(
+      "PSM's gait descriptors measure root height and foot contact in world z, "
+      f"so they need flat ground; this task's terrain is {terrain.terrain_type!r}"
+    )
+  if style.critic_sees_target and "critic" not in cfg.observations:
+    raise ValueError(
+      "critic_sees_target needs a 'critic' observation group; the task has "
+      f"{sorted(cfg.observations)} (or pass critic_sees_target=False)"
+    )
 
 
 def use_predictor(env_cfg: ManagerBasedRlEnvCfg, task: str, predictor: Path) -> None:
