@@ -9,6 +9,10 @@ a G1 robot named "robot" and a twist command named "twist" works the same way.
 `mjlab train` imports only the packages registered under the `mjlab.tasks`
 entry point: call `register()` from your package's entry-point module (as
 mjlab_psm.tasks does for its own tasks), not from a script.
+
+The stock task's posture term `pose` covers every joint and would pull the
+arms back to the default pose against the style reward: `split_posture` gives
+the upper body its own term, which the style curriculum fades.
 """
 
 from mjlab.tasks.registry import register_mjlab_task
@@ -16,12 +20,17 @@ from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
 from mjlab.tasks.velocity.config.g1.rl_cfg import unitree_g1_ppo_runner_cfg
 from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
+from mjlab_psm.tasks.locomotion import UPPER_SHAPING_TERMS, split_posture
 from mjlab_psm.tasks.style import PsmStyleCfg, add_psm_style
 
 
 def my_styled_env_cfg(play: bool = False):
   cfg = unitree_g1_flat_env_cfg(play=play)
-  add_psm_style(cfg, PsmStyleCfg(upper_weight=1.0, upper_iters=(200, 500)))
+  split_posture(cfg)
+  style = PsmStyleCfg(
+    upper_weight=1.0, upper_iters=(200, 500), upper_shaping_terms=UPPER_SHAPING_TERMS
+  )
+  add_psm_style(cfg, style)
   return cfg
 
 

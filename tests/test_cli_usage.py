@@ -26,4 +26,20 @@ def test_unknown_command_prints_usage_and_fails(capsys):
   with pytest.raises(SystemExit) as exit_info:
     main(["nope"])
   assert exit_info.value.code == 2
-  assert "data clear-contacts" in capsys.readouterr().err
+  err = capsys.readouterr().err
+  assert "unknown command 'nope'" in err and "data clear-contacts" in err
+  with pytest.raises(SystemExit):
+    main(["data", "nope", "--clips", "x"])
+  assert "unknown command 'data nope'" in capsys.readouterr().err
+
+
+def test_cuda_without_a_gpu_is_refused_not_run_on_the_cpu(capsys):
+  """conftest hides the GPUs: `--device cuda` must say so, not train on the CPU."""
+  for command in (
+    ["train"],
+    ["eval", "--policy", "a=zero", "--clips", ".", "--out", "o"],
+  ):
+    with pytest.raises(SystemExit) as exit_info:
+      main([*command, "--device", "cuda"])
+    assert exit_info.value.code == 1
+    assert "sees no CUDA GPU" in capsys.readouterr().err

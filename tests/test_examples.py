@@ -25,6 +25,10 @@ def test_style_for_your_task():
   cfg = example.my_styled_env_cfg()
   assert "psm" in cfg.commands and "style_upper_body" in cfg.rewards
   assert "style" not in cfg.observations["actor"].terms
+  # The arms' posture pull is its own term, the one the curriculum fades.
+  assert cfg.curriculum["style"].params["upper_shaping_terms"] == ("pose_upper",)
+  (legs,) = cfg.rewards["pose"].params["asset_cfg"].joint_names
+  assert "shoulder" not in legs and "shoulder" in str(cfg.rewards["pose_upper"].params)
   cfg.scene.num_envs = 2
   cfg.events.pop("push_robot", None)
   env = ManagerBasedRlEnv(cfg, device="cpu")
@@ -62,5 +66,7 @@ def test_add_psm_style_refuses_tasks_it_would_misread():
   del cfg.observations["critic"]
   with pytest.raises(ValueError, match="critic"):
     add_psm_style(cfg)
+  with pytest.raises(ValueError, match="'pose_upper'"):
+    add_psm_style(cfg, PsmStyleCfg(upper_shaping_terms=("pose_upper",)))
   add_psm_style(cfg, PsmStyleCfg(critic_sees_target=False))
   assert "style_upper_body" in cfg.rewards

@@ -112,12 +112,26 @@ def test_psm_forks_from_a_vanilla_checkpoint(exports, run_psm, tmp_path):
   )
   with pytest.raises(ValueError, match="positive"):
     widen_critic(state, 0)
+  # The published checkpoints are slim (no Adam moments): they fork too.
+  from mjlab_psm.tasks.export import slim_checkpoint
+
+  slim = torch.load(slim_checkpoint(ckpt, tmp_path / "slim.pt"), weights_only=False)
+  wide_slim = widen_critic(slim, 25)
+  assert wide_slim["optimizer_state_dict"]["state"] == {}
+  torch.testing.assert_close(
+    wide_slim["critic_state_dict"]["mlp.0.weight"], new["mlp.0.weight"]
+  )
 
   train = ("train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt))
   out = run_psm(*train, cwd=tmp_path)
   assert "Loading model checkpoint" in out.stdout
   out = run_psm(*train, "--task", "G1-Velocity-Vanilla", cwd=tmp_path, ok=False)
   assert out.returncode != 0 and "has no style target" in out.stderr
+  # Resuming (not forking) Vanilla as PSM: the narrower critic is named, with the fix.
+  train = ("train", "--num-envs", "2", "--iterations", "1", "--resume-from", str(ckpt))
+  out = run_psm(*train, cwd=tmp_path, ok=False)
+  assert out.returncode == 1, out.stderr[-2000:]
+  assert "do not fit" in out.stderr and "--fork-from" in out.stderr
 
 
 def test_export_writes_the_runners_onnx(exports, run_psm, tmp_path):

@@ -12,8 +12,6 @@ from typing import TYPE_CHECKING, Literal
 
 import tyro
 
-from mjlab_psm.motion.clip import ClipError
-
 if TYPE_CHECKING:
   from mjlab.scripts.train import TrainConfig
 
@@ -44,14 +42,16 @@ def _windows_from_clips(
   from mjlab_psm.features.dataset import build_dataset
   from mjlab_psm.motion import load_clips
 
+  loaded = load_clips(directory)
+  # A misspelt held-out clip would otherwise leak into training.
+  unknown = sorted((set(names) | set(exclude)) - {c.name for c in loaded})
+  if unknown:
+    raise ValueError(
+      f"{directory}: no clip named {unknown}; clips: {sorted(c.name for c in loaded)}"
+    )
   clips = [
-    c
-    for c in load_clips(directory)
-    if (not names or c.name in names) and c.name not in exclude
+    c for c in loaded if (not names or c.name in names) and c.name not in exclude
   ]
-  if names and len(clips) != len(set(names)):
-    found = {c.name for c in clips}
-    raise ValueError(f"{directory}: no clip named {sorted(set(names) - found)}")
   data, summary = build_dataset(clips, upper_highpass_s=upper_highpass_s)
   print(summary.table())
   return data
@@ -118,12 +118,15 @@ class Train:
   """Train a policy with mjlab (default: a short CPU run of G1-Velocity-PSM)."""
 
   task: str = "G1-Velocity-PSM"
+  """A registered task; an unknown name lists the known ones."""
   num_envs: int = 8
+  """Parallel envs (4096 on a GPU)."""
   iterations: int = 3
   """PPO iterations (24 env steps each)."""
-  device: str = "cpu"
+  device: Literal["cpu", "cuda"] = "cpu"
   """'cpu', or 'cuda' for GPU 0 (use `mjlab train` for multi-GPU)."""
   log_root: str = "logs/rsl_rl"
+  """Runs land in LOG_ROOT/<experiment name>/<date>/."""
   resume_from: Path | None = None
   """An rsl-rl checkpoint (model_N.pt, e.g. carried back from the GPU) to
   continue from: its weights, optimiser and curriculum step counter."""
@@ -161,10 +164,10 @@ def _stage_checkpoint(
   if not path.is_file():
     raise FileNotFoundError(f"{path}: no such checkpoint")
   run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
-  (experiment_dir / run).mkdir(parents=True, exist_ok=True)
   state = torch.load(path, map_location="cpu", weights_only=False)
   if widen_critic_by:
     state = widen_critic(state, widen_critic_by)
+  (experiment_dir / run).mkdir(parents=True, exist_ok=True)
   torch.save(state, experiment_dir / run / path.name)
   return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
 
@@ -181,11 +184,22 @@ def _style_target_inputs(env_cfg, task: str) -> int:
   return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
 
 
+def _use_device(device: str) -> None:
+  """Hide the GPUs for a CPU run (before torch or Warp sees them); refuse
+  'cuda' without one rather than silently run on the CPU."""
+  if device == "cpu":
+    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+    return
+  import torch
+
+  if not torch.cuda.is_available():
+    raise ValueError("--device cuda: torch sees no CUDA GPU here; use --device cpu")
+
+
 def train_config(args: Train) -> TrainConfig:
   """mjlab's TrainConfig for `args` (a resumed or forked checkpoint staged
   under `args.log_root`)."""
-  if args.device == "cpu":
-    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  _use_device(args.device)
   from dataclasses import replace
 
   from mjlab.scripts.train import TrainConfig
@@ -236,7 +250,19 @@ def train_config(args: Train) -> TrainConfig:
 def train(args: Train) -> None:
   from mjlab.scripts.train import launch_training
 
-  launch_training(args.task, train_config(args))
+  cfg = train_config(args)
+  try:
+    launch_training(args.task, cfg)
+  except RuntimeError as e:
+    if args.resume_from is None or "size mismatch" not in str(e):
+      raise
+    hint = ""
+    if args.task == "G1-Velocity-PSM":
+      hint = "; a G1-Velocity-Vanilla checkpoint starts a PSM run with --fork-from"
+    raise ValueError(
+      f"--resume-from {args.resume_from}: its networks do not fit task "
+      f"{args.task!r}'s{hint} ({str(e).splitlines()[0]})"
+    ) from None
 
 
 def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
@@ -257,13 +283,16 @@ class PredictorTrain:
   updates: int = 45_000
   """Gradient updates (the paper's schedule: 45,000)."""
   device: str = "cpu"
+  """Torch device, e.g. 'cpu' or 'cuda' (the paper's 45,000 updates: about
+  an hour on one GPU; pass fewer --updates for a CPU run)."""
   seed: int = 0
+  """Initialisation and window-sampling seed."""
   exclude: tuple[str, ...] = ()
   """Clip names to leave out when --data is a directory (held-out clips)."""
   val_clips: tuple[str, ...] = ()
   """Validation clips (split by clip); default: the last training clip."""
-  no_symmetry: bool = False
-  """Ablation: train without the mirror-symmetry loss."""
+  symmetry: bool = True
+  """The mirror-symmetry loss; `--no-symmetry` is the ablation without it."""
   mirror_augment: bool = False
   """Mirror each sampled window with probability 1/2 (`TrainConfig.mirror_augment`)."""
   center_history: bool = False
@@ -289,7 +318,7 @@ def predictor_train(args: PredictorTrain) -> None:
     device=args.device,
     seed=args.seed,
     val_clips=args.val_clips or None,
-    lambda_sym_max=0.0 if args.no_symmetry else TrainConfig.lambda_sym_max,
+    lambda_sym_max=TrainConfig.lambda_sym_max if args.symmetry else 0.0,
     calibrate=args.calibrate,
     keep_best=not args.keep_last,
     mirror_augment=args.mirror_augment,
@@ -313,7 +342,8 @@ class PredictorEval:
   clips: Path
   """Directory of clips (or an .npz of windows) to evaluate on."""
   names: tuple[str, ...] = ()
-  """Only these clips of --clips (default: all)."""
+  """Only these clips of --clips (default: all, the predictor's training
+  clips included, which flatters the figures: name the held-out ones)."""
   predictor: Path | None = None
   """TorchScript predictor; default: the bundled one."""
   train_data: Path | None = None
@@ -383,7 +413,7 @@ class Eval:
   """Output directory: metrics.json, report.md, PNG figures."""
   clip_names: tuple[str, ...] = ("walk1_subject2", "walk3_subject2")
   """Clip names (file stems) in --clips to use; empty: all (default: held-out)."""
-  device: str = "cpu"
+  device: Literal["cpu", "cuda"] = "cpu"
   """'cpu' or 'cuda' (GPU 0)."""
   num_envs: int = 64
   """Parallel envs (trajectories run in batches of this size)."""
@@ -406,8 +436,7 @@ class Eval:
 
 
 def eval_policies(args: Eval) -> None:
-  if args.device == "cpu":
-    os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  _use_device(args.device)
   from mjlab_psm.eval.protocol import ProtocolCfg
   from mjlab_psm.eval.report import run_report
 
@@ -436,9 +465,11 @@ class Export:
   """Export a checkpoint (e.g. carried back from the GPU) as the task's ONNX policy."""
 
   checkpoint: Path
+  """An rsl-rl checkpoint (model_N.pt, full or slim; GPU ones load on CPU)."""
   out: Path
   """Output .onnx file."""
   task: str = "G1-Velocity-PSM"
+  """The task the checkpoint was trained on."""
   motion_file: Path | None = None
   """Tracking tasks only (G1-Tracking, G1-Tracking-FullBody): the clip the
   policy tracks."""
@@ -497,15 +528,19 @@ def main(argv: list[str] | None = None) -> None:
       args = tyro.cli(cfg, args=argv[len(words) :], prog=f"mjlab-psm {name}")
       try:
         func(args)
-      except (ClipError, FileNotFoundError, ValueError) as e:
+      # Bad clips raise ClipError, a ValueError: importing it here would
+      # import mjlab and make every --help take seconds.
+      except (FileNotFoundError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(1)
       return
-  print(
-    _usage(),
-    file=sys.stderr if argv and argv[0] not in ("-h", "--help") else sys.stdout,
-  )
-  sys.exit(0 if not argv or argv[0] in ("-h", "--help") else 2)
+  asked = not argv or argv[0] in ("-h", "--help")
+  if not asked:
+    groups = {name.split()[0] for name in COMMANDS if " " in name}
+    given = " ".join(argv[:2] if argv[0] in groups else argv[:1])
+    print(f"error: unknown command {given!r}\n", file=sys.stderr)
+  print(_usage(), file=sys.stdout if asked else sys.stderr)
+  sys.exit(0 if asked else 2)
 
 
 if __name__ == "__main__":

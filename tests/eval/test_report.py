@@ -81,12 +81,30 @@ def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
     (["--policy", f"a={pt}", "--clips", str(tmp_path / "none")], "no such file or dir"),
     (["--policy", f"a={tmp_path / 'x.pt'}", "--clips", str(tmp_path)], "no such file"),
     (["--policy", f"a=Nope:{pt}", "--clips", str(tmp_path)], "unknown task 'Nope'"),
+    # An empty report would replace the metrics in --out.
+    (["--clips", str(tmp_path)], "no --policy given"),
+    (["--policy", f"a={pt}", "--clips", str(tmp_path), "--seeds", "0"], ">= 1"),
   ]
   for args, message in cases:
     with pytest.raises(SystemExit) as ex:
       main(["eval", *args, "--out", str(tmp_path / "out")])
     assert ex.value.code == 1
     assert message in capsys.readouterr().err
+  assert not (tmp_path / "out").exists()
+  (tmp_path / "file").write_text("")
+  with pytest.raises(SystemExit):
+    main(
+      [
+        "eval",
+        "--policy",
+        f"a={pt}",
+        "--clips",
+        str(tmp_path),
+        "--out",
+        str(tmp_path / "file"),
+      ]
+    )
+  assert "is not a directory" in capsys.readouterr().err
 
 
 def test_figures_when_every_policy_fell(report, tmp_path):

@@ -30,6 +30,20 @@ def test_builds_windows_from_a_clip_directory(shared_clips_dir, tmp_path, capsys
   assert sorted(data["history_mirror_perm"]) == list(range(17))
 
 
+def test_a_misspelt_held_out_clip_is_refused(shared_clips_dir, tmp_path, capsys):
+  """`--exclude walk4_subjet1` must not quietly train on walk4_subject1."""
+  clips = tmp_path / "clips"
+  clips.mkdir()
+  (clips / "walk4_subject1.csv").symlink_to(shared_clips_dir / "walk4_subject1.csv")
+  out = tmp_path / "windows.npz"
+  args = ["data", "build", "--clips", str(clips), "--out", str(out)]
+  with pytest.raises(SystemExit) as exc:
+    main([*args, "--exclude", "walk4_subjet1"])
+  assert exc.value.code == 1
+  assert "no clip named ['walk4_subjet1']" in capsys.readouterr().err
+  assert not out.exists()
+
+
 def test_bad_clip_exits_non_zero_and_writes_nothing(tmp_path, capsys):
   clips = tmp_path / "clips"
   clips.mkdir()

@@ -68,6 +68,9 @@ def test_split_is_by_clip(dataset):
   assert default_val_clips(["only"]) == ()
   with pytest.raises(ValueError, match="unknown clips"):
     dataset.select_clips(["nope"])
+  # A misspelt validation clip would otherwise train on every clip.
+  with pytest.raises(ValueError, match=r"no validation clip named \['clip_2'\]"):
+    split_by_clip(dataset, ["clip_2"])
 
 
 def test_synthetic_gait_is_mirror_equivariant():

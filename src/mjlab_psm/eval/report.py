@@ -192,7 +192,16 @@ def run_report(
   seed: int = 0,
   progress: bool = True,
 ) -> list[Path]:
-  """Schedules, rollouts, metrics and report in one call (the CLI's)."""
+  """Schedules, rollouts, metrics and report in one call (the CLI's).
+
+  Refuses bad arguments before any rollout: an empty report would replace
+  the metrics in `out`, and a bad `out` would surface after the rollouts."""
+  if not policies:
+    raise EvalError("no --policy given: nothing to evaluate")
+  if cfg.seeds < 1 or num_envs < 1:
+    raise EvalError(f"--seeds and --num-envs must be >= 1, got {cfg.seeds}, {num_envs}")
+  if out.exists() and not out.is_dir():
+    raise EvalError(f"--out {out}: exists and is not a directory")
   if not clips.exists():
     raise FileNotFoundError(f"--clips {clips}: no such file or directory")
   for p in policies:

@@ -174,6 +174,11 @@ def split_by_clip(
   normalisation (nor the mean pose it is compared with).
   """
   val = tuple(val_clips)
+  unknown = sorted(set(val) - set(ds.clip_names))
+  if unknown:
+    raise ValueError(
+      f"{ds.source}: no validation clip named {unknown}; clips: {list(ds.present_clips)}"
+    )
   train = tuple(n for n in ds.present_clips if n not in val)
   if not train:
     raise ValueError(f"{ds.source}: no training clips left after holding out {val}")

@@ -260,14 +260,14 @@ def train(
   the checkpoint's model config and split.
   """
   ds = load_dataset(data)
-  out = Path(out_dir)
-  out.mkdir(parents=True, exist_ok=True)
   val_clips = (
     default_val_clips(ds.present_clips)
     if cfg.val_clips is None
     else tuple(cfg.val_clips)
   )
   train_ds, val_ds = split_by_clip(ds, val_clips)
+  out = Path(out_dir)
+  out.mkdir(parents=True, exist_ok=True)
 
   state = None
   if resume is not None:

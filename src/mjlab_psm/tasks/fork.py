@@ -45,7 +45,8 @@ def widen_critic(checkpoint: dict[str, Any], extra_inputs: int) -> dict[str, Any
   optimizer = checkpoint["optimizer_state_dict"]
   index = _optimizer_index(checkpoint)
   state = {k: dict(v) for k, v in optimizer["state"].items()}
-  for moment in ("exp_avg", "exp_avg_sq"):
+  # A slim checkpoint (`mjlab-psm export --slim-checkpoint`) has no moments.
+  for moment in ("exp_avg", "exp_avg_sq") if state else ():
     m = state[index][moment]
     if m.shape != weight.shape:
       raise ValueError(

@@ -43,17 +43,24 @@ def g1_locomotion_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
     func=vel_mdp.foot_contact, params={"sensor_name": "feet_ground_contact"}
   )
 
+  split_posture(cfg)
+  cfg.rewards["root_height"] = RewardTermCfg(
+    func=root_height_l2, weight=-10.0, params={"target_height": 0.76}
+  )
+  return cfg
+
+
+def split_posture(cfg: ManagerBasedRlEnvCfg) -> None:
+  """Split mjlab's G1 posture term `pose` into legs (`pose`) and upper body
+  (`pose_upper`, `UPPER_SHAPING_TERMS`), in place: a full-body posture term
+  pulls the arms to the default pose against the style reward, and only its
+  upper part should fade as style comes in."""
   pose = cfg.rewards["pose"]
   n_up, n_all = len(G1.upper_body_joints), len(G1.joint_names)
   upper = deepcopy(pose)
   _restrict_posture(upper, UPPER_BODY, pose.weight * n_up / n_all)
   _restrict_posture(pose, LEGS, pose.weight * (n_all - n_up) / n_all)
   cfg.rewards["pose_upper"] = upper
-
-  cfg.rewards["root_height"] = RewardTermCfg(
-    func=root_height_l2, weight=-10.0, params={"target_height": 0.76}
-  )
-  return cfg
 
 
 def _restrict_posture(term: RewardTermCfg, joints: str, weight: float) -> None:

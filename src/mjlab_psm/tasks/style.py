@@ -69,7 +69,12 @@ class PsmStyleCfg:
   steps_per_iteration: int = 24
   """rsl-rl's num_steps_per_env, to convert iterations to env steps."""
   upper_shaping_terms: tuple[str, ...] = ()
+  """Reward terms that pull the upper body elsewhere (an upper-body posture
+  term): faded to `shaping_floor` as the upper-body style comes in. A
+  full-body posture term fights r_up: split it first (`split_posture`)."""
   gait_shaping_terms: tuple[str, ...] = ()
+  """Generic gait-phase shaping (swing height, clearance): faded likewise as
+  the gait style comes in."""
   critic_sees_target: bool = True
   """Give the critic (never the actor) the current style target."""
 
@@ -127,6 +132,13 @@ def _check_fits(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg) -> None:
       f"PSM reads the velocity command {style.twist_command_name!r}, which the "
       f"task does not have (commands: {sorted(cfg.commands)}); set "
       "PsmStyleCfg.twist_command_name"
+    )
+  shaping = (*style.upper_shaping_terms, *style.gait_shaping_terms)
+  missing = [name for name in shaping if name not in cfg.rewards]
+  if missing:
+    raise ValueError(
+      f"shaping terms {missing} are not rewards of this task "
+      f"(rewards: {sorted(cfg.rewards)})"
     )
   terrain = cfg.scene.terrain
   if terrain is not None and terrain.terrain_type != "plane":
