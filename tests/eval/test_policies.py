@@ -1,5 +1,7 @@
 """Policy specs, loading .pt / .onnx / zero, and the observation-size check."""
 
+from pathlib import Path
+
 import pytest
 import torch
 
@@ -56,3 +58,16 @@ def test_an_observation_mismatch_names_the_expected_task(ref_policy_dir, stock_t
   print(msg)
   assert "takes 99 observations" in msg and "gives its actor 101" in msg
   assert "foot_contact 2" in msg and f"trained on {stock_task}" in msg
+
+
+def test_a_vanilla_checkpoint_given_as_psm_is_flagged(capsys):
+  """Same actor inputs, so it runs; the narrower critic earns a warning."""
+  vanilla = Path(__file__).resolve().parents[2] / "results" / "policies" / "vanilla.pt"
+  for task, warned in (("G1-Velocity-PSM", True), ("G1-Velocity-Vanilla", False)):
+    env = EvalEnv(task, num_envs=1, device="cpu")
+    try:
+      load_policy(PolicySpec.parse(f"v={task}:{vanilla}"), env)
+    finally:
+      env.close()
+    err = capsys.readouterr().err
+    assert ("its critic takes" in err) == warned, (task, err)

@@ -13,6 +13,7 @@ naming the tasks it was likely trained on.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -88,6 +89,7 @@ def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:
   if not weights:
     raise EvalError(f"policy {spec.name!r}: {spec.path} is not an rsl-rl checkpoint")
   _check_input(spec, env, dims, int(weights[0].shape[1]))
+  _warn_on_another_critic(spec, env, ckpt)
   runner = actor_runner(spec.task, env.vec, spec.path, env.device)
   return runner.get_inference_policy(device=env.device)
 
@@ -108,6 +110,25 @@ def _onnx_policy(spec: PolicySpec, env: EvalEnv, dims, groups: list[str]) -> Pol
     return torch.from_numpy(out).to(env.device)
 
   return policy
+
+
+def _warn_on_another_critic(spec: PolicySpec, env: EvalEnv, ckpt: dict) -> None:
+  """The velocity tasks' actors take the same inputs, so a Vanilla checkpoint
+  given as G1-Velocity-PSM runs, and is scored under the wrong name; its
+  critic, 25 inputs narrower (no style target), gives it away."""
+  critic = [v for v in ckpt.get("critic_state_dict", {}).values() if v.ndim == 2]
+  groups = env.agent_cfg.obs_groups.get("critic", ("critic",))
+  try:
+    total = sum(d for g in groups for _, d in env.obs_dims(g))
+  except EvalError:
+    return
+  if critic and int(critic[0].shape[1]) != total:
+    print(
+      f"warning: policy {spec.name!r} ({spec.path.name}): its critic takes "
+      f"{int(critic[0].shape[1])} inputs, task {spec.task!r}'s {total}: was it "
+      "trained on another task? (its actor fits, so it runs as given)",
+      file=sys.stderr,
+    )
 
 
 def _check_input(
