@@ -134,3 +134,28 @@ def test_whiskers_stay_non_negative():
   plt.close(fig)
   assert len(lows) == 2 and min(lows) == pytest.approx(0.0)
   assert max(lows) == pytest.approx(0.9)
+
+
+def test_a_bad_policy_is_refused_before_any_rollout(ref_policy_dir, monkeypatch):
+  """The stock policy (99 inputs) given as Vanilla (101): refused before the
+  zero policy listed first runs a single rollout."""
+  from mjlab_psm.eval import report as rep
+  from mjlab_psm.eval.env import EvalError
+  from mjlab_psm.eval.protocol import ProtocolCfg
+  from mjlab_psm.eval.schedules import scripted_schedules
+
+  calls = []
+  real = rep.run_rollouts
+  monkeypatch.setattr(
+    rep, "run_rollouts", lambda *a, **k: calls.append(1) or real(*a, **k)
+  )
+  pt = ref_policy_dir / "model_1300.pt"
+  cfg = ProtocolCfg(duration_s=2.0, seeds=1, envelope="none")
+  with pytest.raises(EvalError, match="takes 99 observations"):
+    rep.evaluate(
+      ["zero=zero", f"stock=G1-Velocity-Vanilla:{pt}"],
+      scripted_schedules(2.0)[:1],
+      cfg,
+      progress=False,
+    )
+  assert calls == []

@@ -75,8 +75,9 @@ class PolicySpec:
     return PolicySpec(name, task, path, clip)
 
 
-def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:
-  """An inference callable for `env` (checked against its actor observation)."""
+def load_policy(spec: PolicySpec, env: EvalEnv, warn: bool = True) -> Policy:
+  """An inference callable for `env` (checked against its actor observation;
+  with `warn`, a critic of another width is reported)."""
   if spec.path is None:
     shape = (env.num_envs, env.env.action_manager.total_action_dim)
     return lambda obs: torch.zeros(shape, device=env.device)
@@ -89,7 +90,8 @@ def load_policy(spec: PolicySpec, env: EvalEnv) -> Policy:
   if not weights:
     raise EvalError(f"policy {spec.name!r}: {spec.path} is not an rsl-rl checkpoint")
   _check_input(spec, env, dims, int(weights[0].shape[1]))
-  _warn_on_another_critic(spec, env, ckpt)
+  if warn:
+    _warn_on_another_critic(spec, env, ckpt)
   runner = actor_runner(spec.task, env.vec, spec.path, env.device)
   return runner.get_inference_policy(device=env.device)
 

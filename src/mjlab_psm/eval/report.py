@@ -90,6 +90,7 @@ def evaluate(
     name: [(spec, _schedules_for(spec, schedules)) for spec in group]
     for name, group in methods.items()
   }
+  _check_policies_load([p for group in planned.values() for p in group], device, seed)
   sigmas = StyleSigmas.from_style()
   out = {}
   for name, group in methods.items():
@@ -107,6 +108,25 @@ def evaluate(
       **measure(trials, rollouts, cfg, sigmas),
     }
   return {"protocol": {**asdict(cfg), "device": device, "seed": seed}, "policies": out}
+
+
+def _check_policies_load(
+  planned: list[tuple[PolicySpec, list[Schedule]]], device: str, seed: int
+) -> None:
+  """Load every policy into a one-env copy of its task before any rollout, so
+  that a wrong file or task stops the run in seconds, not after the rollouts
+  of the policies before it (one env per task and clip)."""
+  by_env: dict[tuple, list[PolicySpec]] = {}
+  for spec, mine in planned:
+    clip = mine[0].clip_file if spec.clip else None
+    by_env.setdefault((spec.task, clip), []).append(spec)
+  for (task, clip), specs in by_env.items():
+    env = EvalEnv(task, 1, device, seed, clip=clip)
+    try:
+      for spec in specs:
+        load_policy(spec, env)
+    finally:
+      env.close()
 
 
 def _methods(specs: Sequence[PolicySpec]) -> dict[str, list[PolicySpec]]:
@@ -143,7 +163,7 @@ def _run(
   env = None
   try:
     env = EvalEnv(spec.task, min(num_envs, len(trials)), device, seed, clip=clip)
-    policy = load_policy(spec, env)
+    policy = load_policy(spec, env, warn=False)  # warned by the check before
     label = spec.name + (f"@{spec.clip}" if spec.clip else "")
     rollouts = run_rollouts(
       env,
