@@ -42,16 +42,7 @@ def _windows_from_clips(
   from mjlab_psm.features.dataset import build_dataset
   from mjlab_psm.motion import load_clips
 
-  loaded = load_clips(directory)
-  # A misspelt held-out clip would otherwise leak into training.
-  unknown = sorted((set(names) | set(exclude)) - {c.name for c in loaded})
-  if unknown:
-    raise ValueError(
-      f"{directory}: no clip named {unknown}; clips: {sorted(c.name for c in loaded)}"
-    )
-  clips = [
-    c for c in loaded if (not names or c.name in names) and c.name not in exclude
-  ]
+  clips = load_clips(directory, names=names, exclude=exclude)
   data, summary = build_dataset(clips, upper_highpass_s=upper_highpass_s)
   print(summary.table())
   return data

@@ -124,10 +124,11 @@ def _warn_on_another_critic(spec: PolicySpec, env: EvalEnv, ckpt: dict) -> None:
     total = sum(d for g in groups for _, d in env.obs_dims(g))
   except EvalError:
     return
-  if critic and int(critic[0].shape[1]) != total:
+  width = int(critic[0].shape[1]) if critic else total
+  if width != total:
     print(
       f"warning: policy {spec.name!r} ({spec.path.name}): its critic takes "
-      f"{int(critic[0].shape[1])} inputs, task {spec.task!r}'s {total}: was it "
+      f"{width} inputs, task {spec.task!r}'s {total}: was it "
       "trained on another task? (its actor fits, so it runs as given)",
       file=sys.stderr,
     )

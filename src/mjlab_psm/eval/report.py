@@ -58,10 +58,7 @@ def load_schedules(
   if clips.is_file():
     loaded = [load_clip(clips)]
   else:
-    loaded = [c for c in load_clips(clips) if not names or c.name in names]
-    missing = set(names) - {c.name for c in loaded}
-    if missing:
-      raise FileNotFoundError(f"{clips}: no clip named {', '.join(sorted(missing))}")
+    loaded = load_clips(clips, names=names)
   out = clip_schedules(loaded, duration_s, max_windows)
   if not out:
     raise EvalError(
@@ -118,8 +115,7 @@ def _check_policies_load(
   of the policies before it (one env per task and clip)."""
   by_env: dict[tuple, list[PolicySpec]] = {}
   for spec, mine in planned:
-    clip = mine[0].clip_file if spec.clip else None
-    by_env.setdefault((spec.task, clip), []).append(spec)
+    by_env.setdefault((spec.task, _clip_file(spec, mine)), []).append(spec)
   for (task, clip), specs in by_env.items():
     env = EvalEnv(task, 1, device, seed, clip=clip)
     try:
@@ -157,7 +153,7 @@ def _run(
   progress: bool,
 ) -> tuple[list[Trial], Rollouts]:
   """The trials of `spec` on its schedules, and its rollouts of them."""
-  clip = mine[0].clip_file if spec.clip else None
+  clip = _clip_file(spec, mine)
   # The plan needs the task's command limits, the env its number of trials.
   trials = plan(mine, cfg, eval_env_cfg(spec.task, 1, seed, clip)[1])
   env = None
@@ -177,6 +173,11 @@ def _run(
     if env is not None:
       env.close()
   return trials, rollouts
+
+
+def _clip_file(spec: PolicySpec, mine: list[Schedule]) -> Path | None:
+  """The clip file a tracking policy plays; None for a velocity policy."""
+  return mine[0].clip_file if spec.clip else None
 
 
 def _schedules_for(spec: PolicySpec, schedules: Sequence[Schedule]) -> list[Schedule]:

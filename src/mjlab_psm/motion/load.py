@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from mjlab_psm.motion.bones_seed import load_bones_seed_csv
@@ -27,8 +28,16 @@ def load_clip(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
   raise ClipError(f"{path}: unknown motion format {suffix!r}, expected {SUFFIXES}")
 
 
-def load_clips(directory: str | os.PathLike, robot: RobotSpec = G1) -> list[Clip]:
-  """Every `.csv`/`.npz` under `directory` (recursively), in sorted path order."""
+def load_clips(
+  directory: str | os.PathLike,
+  robot: RobotSpec = G1,
+  names: Sequence[str] = (),
+  exclude: Sequence[str] = (),
+) -> list[Clip]:
+  """Every `.csv`/`.npz` under `directory` (recursively), in sorted path order;
+  only the stems in `names` if given, none of those in `exclude`. A name that
+  matches no file is refused: a misspelt held-out clip would otherwise leak
+  into training."""
   directory = Path(directory)
   if not directory.is_dir():
     raise ClipError(f"{directory}: not a directory")
@@ -37,7 +46,17 @@ def load_clips(directory: str | os.PathLike, robot: RobotSpec = G1) -> list[Clip
   )
   if not paths:
     raise ClipError(f"{directory}: no motion files ({', '.join(SUFFIXES)}) found")
-  return [load_clip(p, robot) for p in paths]
+  stems = {p.stem for p in paths}
+  unknown = sorted((set(names) | set(exclude)) - stems)
+  if unknown:
+    raise FileNotFoundError(
+      f"{directory}: no clip named {unknown}; clips: {sorted(stems)}"
+    )
+  return [
+    load_clip(p, robot)
+    for p in paths
+    if (not names or p.stem in names) and p.stem not in exclude
+  ]
 
 
 def _has_header(path: Path) -> bool:
