@@ -40,7 +40,7 @@ def test_bundled_predictor_beats_both_baselines_on_held_out_clips(
 ):
   out = tmp_path / "eval.json"
   args = ("predictor", "eval", "--clips", str(shared_clips_dir), "--json", str(out))
-  run_psm(*args, "--names", *HELD_OUT)
+  run_psm(*args, "--clip-names", *HELD_OUT)
   results = json.loads(out.read_text())
   rmse = results["upper_body_rmse"]["predictor"]
   base = results["baselines"]

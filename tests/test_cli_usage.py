@@ -43,3 +43,16 @@ def test_cuda_without_a_gpu_is_refused_not_run_on_the_cpu(capsys):
       main([*command, "--device", "cuda"])
     assert exit_info.value.code == 1
     assert "sees no CUDA GPU" in capsys.readouterr().err
+
+
+def test_old_flag_names_still_parse():
+  """Renamed for consistency across commands; the old spellings stay aliases."""
+  import tyro
+
+  from mjlab_psm.cli import PredictorEval, PredictorTrain
+
+  old = tyro.cli(PredictorEval, args=["--clips", "c", "--names", "a", "b"])
+  new = tyro.cli(PredictorEval, args=["--clips", "c", "--clip-names", "a", "b"])
+  assert old.clip_names == new.clip_names == ("a", "b")
+  args = ["--data", "d", "--out", "o", "--resume"]
+  assert tyro.cli(PredictorTrain, args=[*args, "ck.pt"]).resume_from.name == "ck.pt"

@@ -8,7 +8,7 @@ import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import tyro
 
@@ -21,7 +21,8 @@ class DataBuild:
   """Build predictor training windows (history 25, horizon 10, 50 Hz) from clips."""
 
   clips: Path
-  """Directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz)."""
+  """A directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz),
+  searched recursively, or one clip file."""
   out: Path
   """Output .npz (windows, channel names, mirror tables, statistics)."""
   exclude: tuple[str, ...] = ()
@@ -65,7 +66,8 @@ class DataClearContacts:
   For poses with a wrist in a hip, say (`mjlab_psm.motion.clearance`)."""
 
   clips: Path
-  """Directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz)."""
+  """A directory of clips (LAFAN1-G1 CSV, BONES-SEED G1 CSV or mjlab npz),
+  or one clip file."""
   out: Path
   """Output directory: <clip name>.npz at 50 Hz, for every command that reads
   clips (data build, predictor train, eval, G1-Tracking's --motion-file)."""
@@ -288,7 +290,7 @@ class PredictorTrain:
   """Mirror each sampled window with probability 1/2 (`TrainConfig.mirror_augment`)."""
   center_history: bool = False
   """Feed the GRU each window's joints minus their window mean (a new model;
-  ignored with --resume, which keeps the checkpoint's model config)."""
+  ignored with --resume-from, which keeps the checkpoint's model config)."""
   calibrate: bool = False
   """Shrink the exported forecast toward the training mean, per channel, by
   factors fitted on the validation clips: lower RMSE on unseen subjects,
@@ -296,8 +298,9 @@ class PredictorTrain:
   keep_last: bool = False
   """Export the last update's weights instead of those with the lowest
   validation loss (`TrainConfig.keep_best`)."""
-  resume: Path | None = None
-  """Checkpoint to continue from (same data and split)."""
+  resume_from: Annotated[Path | None, tyro.conf.arg(aliases=("--resume",))] = None
+  """Checkpoint to continue from (same data and split), as `train
+  --resume-from` does for policies."""
 
 
 def predictor_train(args: PredictorTrain) -> None:
@@ -319,7 +322,7 @@ def predictor_train(args: PredictorTrain) -> None:
     args.out,
     cfg,
     model_cfg=PredictorConfig(center_history=True) if args.center_history else None,
-    resume=args.resume,
+    resume=args.resume_from,
   )
   print(format_table(result.metrics))
   print(f"exported the weights of update {result.selected_step} of {result.step}")
@@ -332,9 +335,10 @@ class PredictorEval:
 
   clips: Path
   """Directory of clips (or an .npz of windows) to evaluate on."""
-  names: tuple[str, ...] = ()
-  """Only these clips of --clips (default: all, the predictor's training
-  clips included, which flatters the figures: name the held-out ones)."""
+  clip_names: Annotated[tuple[str, ...], tyro.conf.arg(aliases=("--names",))] = ()
+  """Only these clips (file stems) of --clips, as in `eval --clip-names`
+  (default: all, the predictor's training clips included, which flatters the
+  figures: name the held-out ones)."""
   predictor: Path | None = None
   """TorchScript predictor; default: the bundled one."""
   train_data: Path | None = None
@@ -370,7 +374,7 @@ def predictor_eval(args: PredictorEval) -> None:
       )
   train_data = _dataset(train_source, names=train_names) if train_source else None
   results = evaluate_predictor(
-    loaded, _dataset(args.clips, names=args.names), train_data=train_data
+    loaded, _dataset(args.clips, names=args.clip_names), train_data=train_data
   )
   print(format_table(results))
   if args.json:
@@ -380,7 +384,7 @@ def predictor_eval(args: PredictorEval) -> None:
   if args.card:
     from mjlab_psm.predictor.card import evaluation_section
 
-    clips = list(args.names) or [args.clips.name]
+    clips = list(args.clip_names) or [args.clips.name]
     with args.card.open("a") as f:
       f.write("\n" + evaluation_section(results, clips))
     print(f"appended the results to {args.card}")

@@ -44,14 +44,16 @@ def test_recovery_outcomes():
 
 
 def test_stats():
-  assert stat([1.0, 3.0, float("nan")]) == {"mean": 2.0, "std": 1.0, "n": 2}
+  # The sample std: sqrt(((1 - 2)^2 + (3 - 2)^2) / (2 - 1)).
+  assert stat([1.0, 3.0, float("nan")]) == {"mean": 2.0, "std": np.sqrt(2), "n": 2}
+  assert stat([5.0]) == {"mean": 5.0, "std": None, "n": 1}
   assert stat([]) == {"mean": None, "std": None, "n": 0}
   flags = np.array([True, False, True, True])
   replica = np.array([0, 0, 1, 1])
   rate = rate_stat(flags, replica)
   assert {k: rate[k] for k in ("mean", "std", "n", "count")} == {
     "mean": 75.0,
-    "std": 25.0,
+    "std": 25.0 * np.sqrt(2),  # replicas at 50 % and 100 %
     "n": 4,
     "count": 3,
   }

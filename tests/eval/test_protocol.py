@@ -2,8 +2,8 @@
 
 Every trajectory replays one clip segment, so rollout features equal the
 reference exactly; tracking is perfect except for a scripted 0.4 s error
-after each disturbance; one disturbed trajectory falls and one envelope cell
-always falls.
+after each disturbance; one disturbed trajectory falls, one envelope cell
+always falls after its push, and the robots of another fall before theirs.
 """
 
 import json
@@ -50,6 +50,8 @@ def measured(shared_clips_dir):
       fall_step[i] = 120
     if tr.group == "envelope" and tr.cell == (1, 1):
       fall_step[i] = 200
+    if tr.group == "envelope" and tr.cell == (1, 0):
+      fall_step[i] = 60  # in the warm-up, before the push at step 100
 
   def tile(x):
     return np.broadcast_to(x[None], (n, *x.shape)).astype(np.float32)
@@ -89,7 +91,9 @@ def test_measure(measured):
   assert m["velocity_rmse"] == {"mean": 0.0, "std": 0.0, "n": 4}
   assert m["nominal_fall_rate"]["mean"] == 0.0
   rate = m["fall_rate"]
-  assert (rate["mean"], rate["std"], rate["n"], rate["count"]) == (25.0, 25.0, 4, 1)
+  # Replicas at 0 and 50 %: the sample std is 25 sqrt(2).
+  assert (rate["mean"], rate["n"], rate["count"]) == (25.0, 4, 1)
+  assert rate["std"] == pytest.approx(25.0 * np.sqrt(2))
   assert rate["ci95"][0] < 25.0 < rate["ci95"][1]
   assert m["t_vel"]["mean"] == pytest.approx(0.4) and m["t_vel"]["n"] == 3
   assert (m["recovered"], m["censored"], m["fell"]) == (3, 0, 1)
@@ -105,4 +109,6 @@ def test_measure(measured):
   assert push["post_disturbance_velocity_error"]["mean"] == pytest.approx(0.2)
   env = m["envelope"]
   assert env["directions_deg"] == [0.0, 90.0] and env["impulses_ns"] == [30.0, 120.0]
-  assert env["survival"] == [[100.0, 100.0], [100.0, 0.0]]
+  # A fall before the push says nothing of it: cell (90 deg, 30 N s) has no trial.
+  assert env["survival"] == [[100.0, 100.0], [None, 0.0]]
+  assert env["fell_before_push"] == 2

@@ -28,6 +28,12 @@ def test_builds_windows_from_a_clip_directory(shared_clips_dir, tmp_path, capsys
   assert data["command"].shape == (n, 18) and n > 1000
   assert np.all(data["history_std"] >= 1e-3)
   assert sorted(data["history_mirror_perm"]) == list(range(17))
+  # One clip file gives the same windows as a directory holding only it.
+  one = tmp_path / "one.npz"
+  main(
+    ["data", "build", "--clips", str(clips / "walk4_subject1.csv"), "--out", str(one)]
+  )
+  np.testing.assert_array_equal(np.load(one)["target"], data["target"])
 
 
 def test_a_misspelt_held_out_clip_is_refused(shared_clips_dir, tmp_path, capsys):

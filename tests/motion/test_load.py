@@ -36,6 +36,11 @@ def test_dispatch(motion_dir: Path) -> None:
     # Every 5th frame is on all three source grids (30, 50, 120 Hz).
     np.testing.assert_allclose(clip.joint_pos[::5], reference.joint_pos[::5], atol=1e-5)
   assert load_clip(motion_dir / "c_tracking.npz").name == "c_tracking"
+  # One file is a source of one clip, its name checked like a directory's.
+  (one,) = load_clips(motion_dir / "nested" / "b_seed.csv", names=["b_seed"])
+  np.testing.assert_array_equal(one.joint_pos, clips[2].joint_pos)
+  with pytest.raises(FileNotFoundError, match="no clip named"):
+    load_clips(motion_dir / "nested" / "b_seed.csv", exclude=["a_lafan"])
 
 
 def test_unknown_suffix(motion_dir: Path) -> None:
@@ -47,5 +52,5 @@ def test_empty_or_missing_directory(tmp_path: Path) -> None:
   (tmp_path / "readme.md").write_text("no clips here")
   with pytest.raises(ClipError, match=r"no motion files \(.csv, .npz\) found"):
     load_clips(tmp_path)
-  with pytest.raises(ClipError, match="not a directory"):
+  with pytest.raises(ClipError, match="no such clip file or directory"):
     load_clips(tmp_path / "absent")

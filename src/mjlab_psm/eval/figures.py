@@ -242,7 +242,7 @@ def _envelope(policies: dict[str, dict], path: Path) -> Path:
   image = None
   for k, (ax, (name, entry)) in enumerate(zip(axes[0], policies.items(), strict=True)):
     env = entry["envelope"]
-    grid = np.asarray(env["survival"]).T
+    grid = np.asarray(env["survival"], dtype=np.float64).T  # None (no trial): NaN
     image = ax.imshow(
       grid, origin="lower", cmap="RdYlGn", vmin=0, vmax=100, aspect="auto"
     )

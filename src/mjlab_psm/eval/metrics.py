@@ -122,11 +122,16 @@ def recovery(
 
 
 def stat(values: Iterable[float]) -> dict[str, float | int | None]:
-  """{"mean", "std", "n"} over the finite values (None when there are none)."""
+  """{"mean", "std", "n"} over the finite values (None when there are none).
+
+  The std is the sample std (n - 1): over two replicas the population std
+  would understate the spread by sqrt(2). With one value it is None, not 0.
+  """
   x = np.asarray([v for v in values if np.isfinite(v)], dtype=np.float64)
   if x.size == 0:
     return {"mean": None, "std": None, "n": 0}
-  return {"mean": float(x.mean()), "std": float(x.std()), "n": int(x.size)}
+  std = float(x.std(ddof=1)) if x.size > 1 else None
+  return {"mean": float(x.mean()), "std": std, "n": int(x.size)}
 
 
 def rate_stat(flags: np.ndarray, replica: np.ndarray) -> dict:

@@ -330,13 +330,20 @@ def _envelope(trials: Sequence[Trial], r: Rollouts, cfg: ProtocolCfg) -> dict | 
     return None
   fell = np.zeros((len(grid.directions), len(grid.impulses)))
   count = np.zeros_like(fell)
+  before = 0
   for n, t in enumerate(trials):
-    if t.group == "envelope":
-      fell[t.cell] += r.fell[n]
-      count[t.cell] += 1
+    if t.group != "envelope":
+      continue
+    if 0 <= r.fall_step[n] < t.spec.disturbances[0].step(FPS):
+      before += 1  # says nothing about the push: left out of its cell
+      continue
+    fell[t.cell] += r.fell[n]
+    count[t.cell] += 1
+  survival = np.where(count > 0, 100.0 * (1 - fell / np.maximum(count, 1)), np.nan)
   return {
     "directions_deg": list(grid.directions),
     "impulses_ns": list(grid.impulses),
-    "survival": (100.0 * (1 - fell / np.maximum(count, 1))).tolist(),
+    "survival": [[None if np.isnan(v) else float(v) for v in row] for row in survival],
     "trials_per_cell": int(count.max()),
+    "fell_before_push": before,
   }

@@ -36,7 +36,7 @@ from mjlab_psm.eval.policies import PolicySpec, load_policy
 from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
 from mjlab_psm.eval.rollout import Rollouts, run_rollouts
 from mjlab_psm.eval.schedules import Schedule, clip_schedules, scripted_schedules
-from mjlab_psm.motion.load import load_clip, load_clips
+from mjlab_psm.motion.load import load_clips
 
 TRACKING_NOTE = (
   " Tracking policies (TASK@CLIP) follow their clip, not a velocity schedule: "
@@ -55,10 +55,8 @@ def load_schedules(
 ) -> list[Schedule]:
   """Clip windows of `clips` (a file, or the named stems of a directory) and,
   if `scripted`, the scripted schedules."""
-  if clips.is_file():
-    loaded = [load_clip(clips)]
-  else:
-    loaded = load_clips(clips, names=names)
+  # One file is the clip to use, whatever `names` (the CLI's default) says.
+  loaded = load_clips(clips, names=() if clips.is_file() else names)
   out = clip_schedules(loaded, duration_s, max_windows)
   if not out:
     raise EvalError(
@@ -260,6 +258,8 @@ def _breakdown(pol: dict, field: str, keys: list[str]):
 def _pm(s: dict | None, digits: int = 3) -> str:
   if not s or s.get("mean") is None:
     return "n/a"
+  if s.get("std") is None:
+    return f"{s['mean']:.{digits}f}"
   return f"{s['mean']:.{digits}f} ± {s['std']:.{digits}f}"
 
 
@@ -294,7 +294,8 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "schedules only. Fall rate: disturbed rollouts (pushes of "
     f"{p['push_impulse']:g} N s and a kick). T_vel: time until the planar velocity "
     f"error stays below {p['recovery_eps']:g} m/s for {p['recovery_hold_s']:g} s. "
-    "Rates: mean ± std over replicas; in the overall and per-disturbance tables "
+    "± is the sample std (n - 1); rates: mean ± std over replicas; in the "
+    "overall and per-disturbance tables "
     "also (count/total; Wilson 95 % interval, %) over all rollouts or events."
     + (TRACKING_NOTE if any(e.get("clip") for e in pol.values()) else ""),
     "",
@@ -357,10 +358,11 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
       )
       lines.append("| --- " * (len(grid["directions_deg"]) + 1) + "|")
       for j, imp in enumerate(grid["impulses_ns"]):
-        row = [
-          f"{grid['survival'][i][j]:.0f}" for i in range(len(grid["directions_deg"]))
-        ]
+        cells = (grid["survival"][i][j] for i in range(len(grid["directions_deg"])))
+        row = ["n/a" if v is None else f"{v:.0f}" for v in cells]
         lines.append(f"| {imp:g} | " + " | ".join(row) + " |")
+      if before := grid.get("fell_before_push"):
+        lines += ["", f"{before} trajectories fell before their push (left out)."]
   if figures:
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
   return "\n".join(lines) + "\n"

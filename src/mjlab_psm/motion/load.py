@@ -29,28 +29,31 @@ def load_clip(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
 
 
 def load_clips(
-  directory: str | os.PathLike,
+  source: str | os.PathLike,
   robot: RobotSpec = G1,
   names: Sequence[str] = (),
   exclude: Sequence[str] = (),
 ) -> list[Clip]:
-  """Every `.csv`/`.npz` under `directory` (recursively), in sorted path order;
-  only the stems in `names` if given, none of those in `exclude`. A name that
-  matches no file is refused: a misspelt held-out clip would otherwise leak
-  into training."""
-  directory = Path(directory)
-  if not directory.is_dir():
-    raise ClipError(f"{directory}: not a directory")
-  paths = sorted(
-    p for p in directory.rglob("*") if p.is_file() and p.suffix.lower() in SUFFIXES
-  )
+  """One clip file, or every `.csv`/`.npz` under a directory (recursively), in
+  sorted path order; only the stems in `names` if given, none of those in
+  `exclude`. A name that matches no file is refused: a misspelt held-out clip
+  would otherwise leak into training."""
+  source = Path(source)
+  if source.is_file():
+    paths = [source]
+  elif source.is_dir():
+    paths = sorted(
+      p for p in source.rglob("*") if p.is_file() and p.suffix.lower() in SUFFIXES
+    )
+  else:
+    raise ClipError(f"{source}: no such clip file or directory")
   if not paths:
-    raise ClipError(f"{directory}: no motion files ({', '.join(SUFFIXES)}) found")
+    raise ClipError(f"{source}: no motion files ({', '.join(SUFFIXES)}) found")
   stems = {p.stem for p in paths}
   unknown = sorted((set(names) | set(exclude)) - stems)
   if unknown:
     raise FileNotFoundError(
-      f"{directory}: no clip named {unknown}; clips: {sorted(stems)}"
+      f"{source}: no clip named {unknown}; clips: {sorted(stems)}"
     )
   return [
     load_clip(p, robot)
