@@ -112,3 +112,31 @@ def test_measure(measured):
   # A fall before the push says nothing of it: cell (90 deg, 30 N s) has no trial.
   assert env["survival"] == [[100.0, 100.0], [None, 0.0]]
   assert env["fell_before_push"] == 2
+
+
+def test_report_marks_empty_cells_and_single_values(measured, tmp_path):
+  """An envelope cell without trials prints n/a (and plots as blank), and a
+  figure from one value gets no ± (its std is undefined, not 0)."""
+  from dataclasses import asdict
+
+  from mjlab_psm.eval.report import markdown, write_report
+
+  _, m = measured
+  single = {**m, "task": "G1-Velocity-Vanilla", "t_vel": {"mean": 0.4, "std": None}}
+  metrics = {
+    "protocol": {**asdict(CFG), "device": "cpu", "seed": 0},
+    "policies": {"p": single},
+  }
+  md = markdown(metrics, [])
+  assert "| 30 | 100 | n/a |" in md and "| 120 | 100 | 0 |" in md
+  assert "2 trajectories fell before their push (left out)." in md
+  row = next(line for line in md.splitlines() if line.startswith("| p |"))
+  assert "| 0.40 |" in row
+  names = {p.name for p in write_report(metrics, tmp_path)}
+  assert {"push_envelope.png", "report.md", "metrics.json"} <= names
+  assert (
+    json.loads((tmp_path / "metrics.json").read_text())["policies"]["p"]["envelope"][
+      "survival"
+    ][1][0]
+    is None
+  )
