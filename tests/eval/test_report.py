@@ -58,6 +58,12 @@ def test_report_is_written(report):
   assert list(ref["per_disturbance"]) == ["push_forward"]
   md = (out / "report.md").read_text()
   assert "| ref | Mjlab-Velocity-Flat-Unitree-G1 |" in md and "| zero |" in md
+  # The same policies repeat digit for digit only on the same packages.
+  from importlib.metadata import version
+
+  versions = metrics["protocol"]["versions"]
+  assert versions["mujoco"] == version("mujoco") and versions["torch"]
+  assert f"mujoco-warp {version('mujoco-warp')}" in md
   for name in ("style_velocity", "disturbances", "push_envelope"):
     png = (out / f"{name}.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000

@@ -102,7 +102,36 @@ def evaluate(
       "policy": " + ".join(str(s.path) if s.path else "zero" for s in group),
       **measure(trials, rollouts, cfg, sigmas),
     }
-  return {"protocol": {**asdict(cfg), "device": device, "seed": seed}, "policies": out}
+  protocol = {**asdict(cfg), "device": device, "seed": seed, "versions": _versions()}
+  return {"protocol": protocol, "policies": out}
+
+
+VERSIONED = (
+  "mjlab-psm",
+  "mjlab",
+  "mujoco",
+  "mujoco-warp",
+  "warp-lang",
+  "torch",
+  "numpy",
+  "onnxruntime",
+)
+"""Packages whose versions metrics.json records."""
+
+
+def _versions() -> dict[str, str | None]:
+  """Installed versions of what the rollouts depend on. The harness repeats
+  itself digit for digit on one set of them, not across sets: session 22's
+  environment moved the means of the same policies by up to ~0.5 %."""
+  from importlib.metadata import PackageNotFoundError, version
+
+  out: dict[str, str | None] = {}
+  for package in VERSIONED:
+    try:
+      out[package] = version(package)
+    except PackageNotFoundError:
+      out[package] = None
+  return out
 
 
 def _check_policies_load(
@@ -271,6 +300,16 @@ def _rate(s: dict | None) -> str:
   return f"{_pm(s, 1)} ({s['count']}/{s['n']}; {low:.1f}-{high:.1f})"
 
 
+def _versions_line(protocol: dict) -> list[str]:
+  """The preamble's package versions (none in metrics written before they were
+  recorded)."""
+  versions = protocol.get("versions")
+  if not versions:
+    return []
+  found = ", ".join(f"{k} {v}" for k, v in versions.items() if v)
+  return [f"Packages: {found}.", ""]
+
+
 def _group_rows(pol: dict, field: str) -> list[str]:
   """Table rows of a "per_scenario" or "per_clip" breakdown, key by key."""
   keys = sorted({k for e in pol.values() for k in e.get(field, {})})
@@ -299,6 +338,7 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "also (count/total; Wilson 95 % interval, %) over all rollouts or events."
     + (TRACKING_NOTE if any(e.get("clip") for e in pol.values()) else ""),
     "",
+    *_versions_line(p),
     "| policy | task | upper-body DTW | gait DTW | velocity RMSE (m/s) "
     "| fall rate (%) | nominal falls (%) | T_vel (s) | recovered / censored / fell |",
     "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
