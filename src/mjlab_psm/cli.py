@@ -259,10 +259,15 @@ def train(args: Train) -> None:
 
 
 def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
-  """An .npz of windows as is, or windows built from a directory of clips."""
+  """An .npz of windows as is, or windows built from a directory of clips or
+  one .csv clip (an .npz is taken for windows: clips in npz need a directory)."""
   if not source.exists():
-    raise FileNotFoundError(f"{source}: no such windows file (.npz) or clips directory")
-  return source if source.is_file() else _windows_from_clips(source, names, exclude)
+    raise FileNotFoundError(
+      f"{source}: no such windows file (.npz), clip (.csv) or clips directory"
+    )
+  if source.is_file() and source.suffix.lower() != ".csv":
+    return source
+  return _windows_from_clips(source, names, exclude)
 
 
 @dataclass
@@ -270,7 +275,7 @@ class PredictorTrain:
   """Train the motion predictor and export it (TorchScript + model card)."""
 
   data: Path
-  """Windows (.npz from `data build`) or a directory of clips."""
+  """Windows (.npz from `data build`), a directory of clips or one .csv clip."""
   out: Path
   """Output directory: predictor.pt, predictor.md, checkpoints/, tensorboard/."""
   updates: int = 45_000
@@ -334,7 +339,7 @@ class PredictorEval:
   """Evaluate a predictor on clips against mean-pose and linear baselines."""
 
   clips: Path
-  """Directory of clips (or an .npz of windows) to evaluate on."""
+  """Directory of clips, one .csv clip or an .npz of windows to evaluate on."""
   clip_names: Annotated[tuple[str, ...], tyro.conf.arg(aliases=("--names",))] = ()
   """Only these clips (file stems) of --clips, as in `eval --clip-names`
   (default: all, the predictor's training clips included, which flatters the

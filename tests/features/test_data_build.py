@@ -34,6 +34,12 @@ def test_builds_windows_from_a_clip_directory(shared_clips_dir, tmp_path, capsys
     ["data", "build", "--clips", str(clips / "walk4_subject1.csv"), "--out", str(one)]
   )
   np.testing.assert_array_equal(np.load(one)["target"], data["target"])
+  # So does a .csv clip given where `predictor train --data` and `predictor
+  # eval --clips` take windows or clips.
+  from mjlab_psm.cli import _dataset
+
+  windows = _dataset(clips / "walk4_subject1.csv")
+  np.testing.assert_array_equal(np.asarray(windows["target"]), data["target"])
 
 
 def test_a_misspelt_held_out_clip_is_refused(shared_clips_dir, tmp_path, capsys):

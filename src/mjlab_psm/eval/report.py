@@ -120,9 +120,9 @@ VERSIONED = (
 
 
 def _versions() -> dict[str, str | None]:
-  """Installed versions of what the rollouts depend on. The harness repeats
-  itself digit for digit on one set of them, not across sets: session 22's
-  environment moved the means of the same policies by up to ~0.5 %."""
+  """Installed versions of what the rollouts depend on: the harness repeats
+  itself digit for digit on one set of them, not across sets (results/README.md,
+  "Evaluation": outcomes near a threshold flip)."""
   from importlib.metadata import PackageNotFoundError, version
 
   out: dict[str, str | None] = {}
