@@ -121,8 +121,8 @@ VERSIONED = (
 
 def _versions() -> dict[str, str | None]:
   """Installed versions of what the rollouts depend on: the harness repeats
-  itself digit for digit on one set of them, not across sets (results/README.md,
-  "Evaluation": outcomes near a threshold flip)."""
+  itself digit for digit in one environment (packages and machine), not across
+  them (results/README.md, "Evaluation": outcomes near a threshold flip)."""
   from importlib.metadata import PackageNotFoundError, version
 
   out: dict[str, str | None] = {}
