@@ -339,11 +339,13 @@ def _envelope(trials: Sequence[Trial], r: Rollouts, cfg: ProtocolCfg) -> dict | 
       continue
     fell[t.cell] += r.fell[n]
     count[t.cell] += 1
-  survival = np.where(count > 0, 100.0 * (1 - fell / np.maximum(count, 1)), np.nan)
   return {
     "directions_deg": list(grid.directions),
     "impulses_ns": list(grid.impulses),
-    "survival": [[None if np.isnan(v) else float(v) for v in row] for row in survival],
+    "survival": [  # None: no trial left in the cell
+      [float(100.0 * (1 - f / c)) if c else None for f, c in zip(*row, strict=True)]
+      for row in zip(fell, count, strict=True)
+    ],
     "trials_per_cell": int(count.max()),
     "fell_before_push": before,
   }
