@@ -36,8 +36,8 @@ class style_fused:
   def __init__(self, cfg: RewardTermCfg, env):
     import torch
 
-    from mjlab_psm.mdp.rewards import style_gait
-    from mjlab_psm.tasks.style import STATE
+    from mjlab_psm.style.config import STATE
+    from mjlab_psm.style.rewards import style_gait
 
     self.state = env.command_manager.get_term(STATE)
     self.gait_weights = torch.zeros(

@@ -26,8 +26,8 @@ from mjlab_psm.predictor import (
   load_predictor,
   predictor_metadata,
 )
-from mjlab_psm.predictor.synthetic import make_synthetic_dataset
 from mjlab_psm.predictor.train import model_config_for
+from mjlab_psm.testing import make_synthetic_dataset
 
 
 def _sync(device: torch.device) -> None:

@@ -25,14 +25,8 @@ import sys
 from collections.abc import Callable, Sequence
 from functools import partial
 
-UPDATE = (
-  "history", "measured", "contacts", "cues", "steps", "forecast",
-  "forecast_valid", "prev_foot_pos", "error sums", "error steps",
-  "non-finite count",
-)  # fmt: skip
-"""Names of `StyleState._update_writes()`, then its touchdown state's fields."""
-GAIT = ("gait rewards", "NaN count (gait)")
 UPPER = ("upper-body reward", "NaN count (r_up)")
+"""What `style_upper_body._write_reward` writes (`_writes()`)."""
 
 
 def checked(
@@ -103,8 +97,7 @@ def main() -> None:
   from mjlab.envs import ManagerBasedRlEnv
   from psm_step_ops import benchmark_env_cfg
 
-  from mjlab_psm.features.steps import StepState
-  from mjlab_psm.mdp.rewards import masked_pose_reward
+  from mjlab_psm.style.rewards import masked_pose_reward
 
   cfg = benchmark_env_cfg(
     "G1-Velocity-PSM",
@@ -118,24 +111,19 @@ def main() -> None:
   worst: dict = {}
   # The reference: the unwrapped writers (what the graphs recorded) with the
   # eager functions in them.
-  eager_state = {
-    "_advance": state._advance_eager,
-    "_finish": state._finish_eager,
-    "_match": state._match_eager,
-  }
-  update = (*UPDATE, *(f"touchdown {f}" for f in StepState._fields))
+  update, gait = state.buffers.named_tensors(), state.match.named_tensors()
   state._write_all = checked(
     state._write_all,
-    eager(state, partial(state._write_update, None), **eager_state),
-    state._update_writes(),
-    update,
+    eager(state, partial(state._write_update, None), fast=state.eager),
+    tuple(update.values()),
+    tuple(update),
     worst,
   )
   state._write_gait = checked(
     state._write_gait,
-    eager(state, state._write_gait_rewards, **eager_state),
-    state._gait_writes(),
-    GAIT,
+    eager(state, state._write_gait_rewards, fast=state.eager),
+    tuple(gait.values()),
+    tuple(gait),
     worst,
   )
   r_up = env.reward_manager.get_term_cfg("style_upper_body").func
@@ -155,13 +143,13 @@ def main() -> None:
       action = torch.rand(args.num_envs, dim, generator=gen, device=device)
       _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
       resets += int(terminated.sum() + truncated.sum())
-      paid += int(state.forecast_valid.sum())
+      paid += int(state.buffers.forecast_valid.sum())
   env.close()
   print(
     f"{args.steps} steps, {args.num_envs} envs, {resets} resets, {paid} paid forecasts"
   )
   failed = resets == 0 or paid == 0
-  failed |= len(worst) != len(update) + len(GAIT) + len(UPPER)  # one not replayed
+  failed |= len(worst) != len(update) + len(gait) + len(UPPER)  # one not replayed
   for (name, is_float), diff in worst.items():
     bad = diff > args.atol if is_float else diff > 0
     failed |= bad

@@ -218,7 +218,7 @@ def build(
 
 def upper_body_terms(env) -> list:
   """The env's `style_upper_body` term objects (a fused term holds its own)."""
-  from mjlab_psm.mdp.rewards import style_upper_body
+  from mjlab_psm.style.rewards import style_upper_body
 
   rm = env.reward_manager
   funcs = [rm.get_term_cfg(name).func for name in rm.active_terms]

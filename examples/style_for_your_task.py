@@ -20,8 +20,11 @@ from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
 from mjlab.tasks.velocity.config.g1.rl_cfg import unitree_g1_ppo_runner_cfg
 from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
-from mjlab_psm.tasks.locomotion import UPPER_SHAPING_TERMS, split_posture
-from mjlab_psm.tasks.style import PsmStyleCfg, add_psm_style
+from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
+from mjlab_psm.tasks.velocity.config.g1.env_cfgs import (
+  UPPER_SHAPING_TERMS,
+  split_posture,
+)
 
 
 def my_styled_env_cfg(play: bool = False):

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import mujoco
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.env import EvalEnv
-from mjlab_psm.features.layout import FPS
-from mjlab_psm.mdp.replay import ClipReplay
+from mjlab_psm.eval.replay import ClipReplay
 from mjlab_psm.motion import WalkingFilterCfg, load_clips
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
@@ -39,7 +39,9 @@ def self_contacts(env: EvalEnv, clip, every: int) -> tuple[int, int, Counter]:
     i for i in range(model.nbody) if model.body(i).name.startswith("robot/")
   }
   frames, touching, pairs = 0, 0, Counter()
-  for _, seg in located_walking_segments(resample(clip, FPS), WalkingFilterCfg(), G1):
+  for _, seg in located_walking_segments(
+    resample(clip, CONTROL_FPS), WalkingFilterCfg(), G1
+  ):
     replay = ClipReplay(mj, seg, G1)
     for t in range(0, seg.num_frames, every):
       replay.write(t)

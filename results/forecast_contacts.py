@@ -25,13 +25,14 @@ import numpy as np
 from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 from style_ceiling import HELD_OUT, forecast_track, named_clips
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval import PolicySpec
-from mjlab_psm.features.layout import FPS, FeatureLayout
-from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.motion import Clip
 from mjlab_psm.motion.clearance import arm_contact_frames
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 
 def rollout_contacts(policy: Path, clips: Path) -> None:
@@ -44,7 +45,7 @@ def rollout_contacts(policy: Path, clips: Path) -> None:
     pose = (data.root_link_pos_w[0], data.root_link_quat_w[0], data.joint_pos[0])
     target = state.command[0, : state.layout.num_upper]
     return [x.numpy().astype(np.float64) for x in (*pose, target)], bool(
-      state.forecast_valid[0]
+      state.buffers.forecast_valid[0]
     )
 
   print(
@@ -57,7 +58,7 @@ def rollout_contacts(policy: Path, clips: Path) -> None:
     pos, quat, joints, target = (
       np.stack(x) for x in zip(*(r for r, valid in records if valid), strict=True)
     )
-    robot = Clip("robot", FPS, pos, quat, joints)
+    robot = Clip("robot", CONTROL_FPS, pos, quat, joints)
     aimed = joints.copy()
     aimed[:, upper] = target
     own = arm_contact_frames(robot, G1)

@@ -26,16 +26,17 @@ import numpy as np
 import torch
 from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 
+from mjlab_psm.constants import CONTROL_FPS, HISTORY_LEN
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.features.gait import ContactRule
-from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
-from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import WalkingFilterCfg, load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
 
@@ -46,12 +47,15 @@ def robot_inputs(policy: str, schedule, cfg: ProtocolCfg):
   spec = PolicySpec.parse(f"psm=G1-Velocity-PSM:{policy}")
 
   def record(s):
-    return tuple(x[0].clone() for x in (s.history, s.cues, s.measured, s.command))
+    return tuple(
+      x[0].clone()
+      for x in (s.buffers.history, s.buffers.cues, s.buffers.measured, s.command)
+    )
 
   rollouts, records, state = nominal_rollout(spec, schedule, cfg, record)
   if rollouts.fell[0]:
     raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
-  steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * FPS)
+  steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * CONTROL_FPS)
   arrays = (torch.stack(x)[warm:] for x in zip(*records[-steps:], strict=True))
   return (*arrays, state.predictor, state.layout)
 
@@ -72,7 +76,7 @@ def clip_inputs(schedule, layout: FeatureLayout, steps: int):
 def window_segment(schedule, steps: int):
   """(first frame, segment) of the walking segment of the schedule's clip
   (50 Hz) that holds its window's `steps` frames."""
-  clip = resample(load_clip(schedule.clip_file), FPS)
+  clip = resample(load_clip(schedule.clip_file), CONTROL_FPS)
   for start, seg in located_walking_segments(clip, WalkingFilterCfg(), G1):
     if start <= schedule.start_frame <= start + seg.num_frames - steps:
       return start, seg
@@ -143,7 +147,7 @@ def main() -> None:
 def dominant_hz(x: np.ndarray) -> float:
   """Frequency of the largest non-constant Fourier component of a 50 Hz series."""
   power = np.abs(np.fft.rfft(x - x.mean()))[1:]
-  return float(np.fft.rfftfreq(len(x), 1.0 / FPS)[1:][power.argmax()])
+  return float(np.fft.rfftfreq(len(x), 1.0 / CONTROL_FPS)[1:][power.argmax()])
 
 
 def channel_table(names, robot: np.ndarray, clip: np.ndarray) -> None:

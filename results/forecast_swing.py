@@ -26,12 +26,13 @@ from pathlib import Path
 import numpy as np
 from style_ceiling import segment_forecasts
 
-from mjlab_psm.features.layout import FPS, FeatureLayout
-from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.motion import Clip, load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
 LEGS = ("hip", "knee", "ankle")
@@ -70,7 +71,7 @@ def main() -> None:
     clip = load_clip(file)
     for c, a in itertools.product(args.cadence, args.leg_amplitude):
       segments = segment_forecasts(
-        resample(warped(clip, c, a), FPS), predictor, layout, kin
+        resample(warped(clip, c, a), CONTROL_FPS), predictor, layout, kin
       )
       _, forecasts, targets = zip(*segments, strict=True)
       forecast, target = np.concatenate(forecasts), np.concatenate(targets)

@@ -30,10 +30,10 @@ import torch
 from forecast_inputs import window_segment
 from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval import PolicySpec, ProtocolCfg
 from mjlab_psm.eval.env import EvalEnv
-from mjlab_psm.features.layout import FPS
-from mjlab_psm.mdp.replay import ClipReplay
+from mjlab_psm.eval.replay import ClipReplay
 from mjlab_psm.robots import G1
 
 TASK = "G1-Velocity-PSM"
@@ -77,7 +77,7 @@ def policy_rewards(policy: str, schedule, cfg: ProtocolCfg) -> list[dict]:
   )
   if rollouts.fell[0]:
     raise SystemExit(f"{policy}: fell at step {rollouts.fall_step[0]}")
-  steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * FPS)
+  steps, warm = rollouts.joint_pos.shape[1], round(cfg.warmup_s * CONTROL_FPS)
   return records[-steps:][warm:]
 
 

@@ -19,7 +19,7 @@
 # (4) override the defaults (e.g. for a CPU dry run: DEVICE=cpu NUM_ENVS=4
 # SAVE_INTERVAL=1 FORK=3 OMP_NUM_THREADS=1).
 # When the time is up, `timeout` sends SIGTERM and each run saves the
-# iteration it has reached (`mjlab_psm.tasks.runner.SavesWhenStopped`).
+# iteration it has reached (`mjlab_psm.tasks.velocity.rl.SavesWhenStopped`).
 # To stop one run at an iteration while another goes on, call the script twice
 # side by side, e.g. `(ITERATIONS=150 RUNS=tracking_walk1_subject2 bash
 # results/gpu_chunk.sh S IN > trk.log 2>&1) & RUNS=psm bash results/gpu_chunk.sh

@@ -28,14 +28,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_rollouts
 from mjlab_psm.eval.env import eval_env_cfg
 from mjlab_psm.eval.protocol import plan
-from mjlab_psm.eval.report import load_schedules
 from mjlab_psm.eval.rollout import Rollouts
-from mjlab_psm.features.layout import FPS
-from mjlab_psm.mdp.style_state import StyleState
+from mjlab_psm.eval.run import load_schedules
 from mjlab_psm.robots import G1
+from mjlab_psm.style.state import StyleState
 
 JOINTS = (
   "left_shoulder_pitch_joint",
@@ -97,7 +97,7 @@ def arm_track(
   )
   if rollouts.fell[0]:
     print(f"{spec.name}: fell at step {rollouts.fall_step[0]}")
-  warm, steps = round(cfg.warmup_s * FPS), rollouts.joint_pos.shape[1]
+  warm, steps = round(cfg.warmup_s * CONTROL_FPS), rollouts.joint_pos.shape[1]
   # The target in force at a step is the one its previous update set: all
   # but the last update's, the reset's first.
   target = np.stack([t.numpy() for t in targets[-steps - 1 : -1]]) if targets else None
@@ -121,8 +121,8 @@ def main() -> None:
     )
   schedule = schedules[args.window]
   upper = G1.upper_body_joints
-  steps = round(args.seconds * FPS)
-  t = np.arange(steps) / FPS
+  steps = round(args.seconds * CONTROL_FPS)
+  t = np.arange(steps) / CONTROL_FPS
   tracks, targets = {}, {}
   for text in args.policy:
     spec = PolicySpec.parse(text)

@@ -22,12 +22,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 from style_ceiling import forecast_track
 
-from mjlab_psm.features.layout import FPS, FeatureLayout
-from mjlab_psm.mdp.predictor_io import load_style_predictor
+from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.motion import load_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 JOINTS = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint", "left_elbow_joint")
 
@@ -52,7 +53,7 @@ def main() -> None:
   ap.add_argument("--out", type=Path, required=True)
   args = ap.parse_args()
   layout, kin = FeatureLayout.from_robot(G1), RobotKinematics(G1)
-  clip = resample(load_clip(args.clip), FPS)
+  clip = resample(load_clip(args.clip), CONTROL_FPS)
   names = list(G1.upper_body_joints)
   cols = [names.index(j) for j in JOINTS]
   tracks, means = {}, {}
@@ -65,8 +66,8 @@ def main() -> None:
   if not valid.any():
     raise SystemExit(f"{args.clip}: no walking segment long enough to forecast")
   start = _longest_run_start(valid)
-  frames = slice(start, min(start + int(args.seconds * FPS), clip.num_frames))
-  t = np.arange(frames.stop - frames.start) / FPS
+  frames = slice(start, min(start + int(args.seconds * CONTROL_FPS), clip.num_frames))
+  t = np.arange(frames.stop - frames.start) / CONTROL_FPS
   upper = clip.joint_pos[:, [G1.joint_names.index(j) for j in names]]
   fig, axes = plt.subplots(len(JOINTS), 1, figsize=(9, 2.4 * len(JOINTS)), sharex=True)
   for ax, col, joint in zip(axes, cols, JOINTS, strict=True):

@@ -26,13 +26,12 @@ import torch
 from forecast_inputs import window_segment
 from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
 
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.eval import PolicySpec
-from mjlab_psm.features.gait import GAIT_NAMES
-from mjlab_psm.features.layout import FPS
 from mjlab_psm.features.offline import clip_steps, command_twist
-from mjlab_psm.mdp.rewards import HumanSteps
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.robots import G1
+from mjlab_psm.style.rewards import HumanSteps
 
 STEP_LENGTH = 17 + GAIT_NAMES.index("step_length")
 
@@ -44,10 +43,10 @@ def robot_steps(policy: str, schedule) -> dict[str, np.ndarray]:
 
   def record(s):
     cmd = s._env.command_manager.get_command(s.cfg.twist_command_name)[0]
-    held = s.step_state
+    held = s.buffers.step_state
     return (
       s.command[0, STEP_LENGTH].item(),
-      s.measured[0, STEP_LENGTH].item(),
+      s.buffers.measured[0, STEP_LENGTH].item(),
       torch.linalg.norm(cmd[:2]).item(),
       held.stride[0].item(),
       held.period[0].item(),
@@ -58,7 +57,7 @@ def robot_steps(policy: str, schedule) -> dict[str, np.ndarray]:
   rollouts, records, _ = nominal_rollout(spec, schedule, NOMINAL, record)
   if rollouts.fell[0]:
     raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
-  steps, warm = rollouts.joint_pos.shape[1], round(NOMINAL.warmup_s * FPS)
+  steps, warm = rollouts.joint_pos.shape[1], round(NOMINAL.warmup_s * CONTROL_FPS)
   rows = np.array(records[-steps:])[warm:]
   names = ("target", "measured", "speed", "stride", "period", "age", "count")
   return dict(zip(names, rows.T, strict=True))

@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mjlab_psm.features.layout import FPS
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.features.offline import clip_steps, command_twist
-from mjlab_psm.mdp.rewards import HumanSteps
 from mjlab_psm.motion import load_clips
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.style.rewards import HumanSteps
 
 HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
@@ -34,7 +34,7 @@ def touchdowns(clips) -> np.ndarray:
   """(E, 3) speed, stride and period of every touchdown after a segment's first."""
   kin, rows = RobotKinematics(G1), []
   for clip in clips:
-    for seg in walking_segments(resample(clip, FPS), WalkingFilterCfg(), G1):
+    for seg in walking_segments(resample(clip, CONTROL_FPS), WalkingFilterCfg(), G1):
       steps = clip_steps(seg, kin.forward(seg))
       twist = command_twist(seg)
       landed = (steps.age == 0) & (steps.count == 2)

@@ -26,19 +26,20 @@ import numpy as np
 import torch
 from mjlab.utils.string import resolve_expr
 
+from mjlab_psm.constants import CONTROL_FPS, HISTORY_LEN
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.schedules import clip_schedules
 from mjlab_psm.features.dataset import slow_upper_body
 from mjlab_psm.features.gait import ContactRule
-from mjlab_psm.features.layout import FPS, HISTORY_LEN, FeatureLayout
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
-from mjlab_psm.mdp.predictor_io import load_style_predictor
 from mjlab_psm.motion import WalkingFilterCfg, load_clips
 from mjlab_psm.motion.kinematics import RobotKinematics, load_factory
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
@@ -69,7 +70,7 @@ def named_clips(directory: Path, names) -> list:
   """The clips of `directory` (any format `load_clips` reads) named `names`,
   in that order, at 50 Hz."""
   found = {c.name: c for c in load_clips(directory)}
-  return [resample(found[name], FPS) for name in names]
+  return [resample(found[name], CONTROL_FPS) for name in names]
 
 
 def default_pose(joints: tuple[str, ...]) -> np.ndarray:

@@ -6,7 +6,7 @@ import json
 import pytest
 import torch
 
-from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+from mjlab_psm.constants import bundled_predictor_path
 from mjlab_psm.predictor import load_predictor
 
 HELD_OUT = ("walk1_subject2", "walk3_subject2")

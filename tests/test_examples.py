@@ -27,8 +27,9 @@ def test_style_for_your_task():
   assert "style" not in cfg.observations["actor"].terms
   # The arms' posture pull is its own term, the one the curriculum fades.
   assert cfg.curriculum["style"].params["upper_shaping_terms"] == ("pose_upper",)
-  (legs,) = cfg.rewards["pose"].params["asset_cfg"].joint_names
-  assert "shoulder" not in legs and "shoulder" in str(cfg.rewards["pose_upper"].params)
+  legs = cfg.rewards["pose"].params["asset_cfg"].joint_names
+  assert len(legs) == 12 and not any("shoulder" in j for j in legs)
+  assert "shoulder" in str(cfg.rewards["pose_upper"].params)
   cfg.scene.num_envs = 2
   cfg.events.pop("push_robot", None)
   env = ManagerBasedRlEnv(cfg, device="cpu")
@@ -36,7 +37,7 @@ def test_style_for_your_task():
   for _ in range(26):
     env.step(torch.zeros(2, env.action_manager.total_action_dim))
   state = env.command_manager.get_term("psm")
-  assert state.forecast_valid.all()
+  assert state.buffers.forecast_valid.all()
   assert torch.isfinite(state.command).all() and state.command.abs().sum() > 0
   actor_dim = env.observation_manager.group_obs_dim["actor"]
   env.close()
@@ -56,7 +57,7 @@ def test_add_psm_style_refuses_tasks_it_would_misread():
     unitree_g1_rough_env_cfg,
   )
 
-  from mjlab_psm.tasks.style import PsmStyleCfg, add_psm_style
+  from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
 
   with pytest.raises(ValueError, match="flat ground"):
     add_psm_style(unitree_g1_rough_env_cfg())

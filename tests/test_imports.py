@@ -15,7 +15,9 @@ FIRST_IMPORTS = [
   "mjlab",
   "mjlab_psm.motion",
   "mjlab_psm.features",
-  "mjlab_psm.mdp",
+  "mjlab_psm.style",
+  "mjlab_psm.style.state",
+  "mjlab_psm.tasks.tracking.mdp",
   "mjlab_psm.eval",
   "mjlab_psm.cli",
 ]

@@ -54,7 +54,7 @@ def test_psm_and_vanilla_export_the_same_interface(exports):
 def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
   """The documented continuation: `mjlab-psm train --resume-from model_N.pt`,
   here on a given predictor file (a run keeps the predictor it started with)."""
-  from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+  from mjlab_psm.constants import bundled_predictor_path
 
   ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
   predictor = tmp_path / "predictor_v1.pt"
@@ -75,7 +75,7 @@ def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
 
 
 def test_predictor_flag_is_refused_without_style_terms(run_psm, tmp_path):
-  from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+  from mjlab_psm.constants import bundled_predictor_path
 
   predictor = tmp_path / "p.pt"
   shutil.copy(bundled_predictor_path(), predictor)

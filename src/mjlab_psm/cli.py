@@ -35,27 +35,10 @@ class DataBuild:
   average over this many seconds). Score such a model against raw targets."""
 
 
-def _windows_from_clips(
-  directory: Path,
-  names: tuple[str, ...] = (),
-  exclude: tuple[str, ...] = (),
-  upper_highpass_s: float | None = None,
-) -> dict:
-  """Training windows of the clips in `directory` (only `names`, if given),
-  printing what the walking filter kept."""
-  from mjlab_psm.features.dataset import build_dataset
-  from mjlab_psm.motion import load_clips
-
-  clips = load_clips(directory, names=names, exclude=exclude)
-  data, summary = build_dataset(clips, upper_highpass_s=upper_highpass_s)
-  print(summary.table())
-  return data
-
-
 def data_build(args: DataBuild) -> None:
-  from mjlab_psm.features.dataset import save_dataset
+  from mjlab_psm.features.dataset import save_dataset, windows_from_clips
 
-  data = _windows_from_clips(
+  data = windows_from_clips(
     args.clips, exclude=args.exclude, upper_highpass_s=args.upper_highpass_s
   )
   save_dataset(data, args.out)
@@ -147,40 +130,6 @@ class Train:
   overrides use `mjlab train TASK --env....`)."""
 
 
-def _stage_checkpoint(
-  path: Path, experiment_dir: Path, widen_critic_by: int = 0
-) -> tuple[str, str]:
-  """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
-  GPU checkpoint resumes anywhere; returns mjlab's (load_run, load_checkpoint)."""
-  import re
-
-  import torch
-
-  from mjlab_psm.tasks.fork import widen_critic
-
-  if not path.is_file():
-    raise FileNotFoundError(f"{path}: no such checkpoint")
-  run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
-  state = torch.load(path, map_location="cpu", weights_only=False)
-  if widen_critic_by:
-    state = widen_critic(state, widen_critic_by)
-  (experiment_dir / run).mkdir(parents=True, exist_ok=True)
-  torch.save(state, experiment_dir / run / path.name)
-  return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
-
-
-def _style_target_inputs(env_cfg, task: str) -> int:
-  """Critic inputs a PSM task adds to Vanilla's: the style target, if observed."""
-  from mjlab_psm.features.layout import FeatureLayout
-  from mjlab_psm.robots import ROBOTS
-  from mjlab_psm.tasks.style import STATE
-
-  state = env_cfg.commands.get(STATE)
-  if state is None or "style_target" not in env_cfg.observations["critic"].terms:
-    raise ValueError(f"--fork-from: task {task!r}'s critic has no style target")
-  return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)
-
-
 def _use_device(device: str) -> None:
   """Hide the GPUs for a CPU run (before torch or Warp sees them); refuse a
   CUDA device that is not there rather than silently run on the CPU. Every
@@ -206,19 +155,6 @@ def _use_device(device: str) -> None:
     raise ValueError(
       f"--device {device}: torch sees {torch.cuda.device_count()} CUDA GPU(s) here"
     )
-
-
-def _check_predictor(env_cfg) -> None:
-  """Load the style state's predictor as the env will, so that a file that
-  does not fit the task is refused before the env is built."""
-  from mjlab_psm.features.layout import FeatureLayout
-  from mjlab_psm.mdp.predictor_io import load_style_predictor
-  from mjlab_psm.robots import ROBOTS
-  from mjlab_psm.tasks.style import STATE
-
-  state = env_cfg.commands[STATE]
-  layout = FeatureLayout.from_robot(ROBOTS[state.robot])
-  load_style_predictor(state.predictor_path, layout, "cpu")
 
 
 def train_config(args: Train) -> TrainConfig:
@@ -252,22 +188,25 @@ def train_config(args: Train) -> TrainConfig:
   for name, weight in args.reward_weight.items():
     cfg.env.rewards[name].weight = weight
   if args.motion_file is not None:
-    from mjlab_psm.tasks.tracking import use_clip
+    from mjlab_psm.tasks.tracking.clip import use_clip
 
     use_clip(cfg.env, args.task, args.motion_file)
   if args.predictor is not None:
-    from mjlab_psm.tasks.style import use_predictor
+    from mjlab_psm.style.config import use_predictor
 
     use_predictor(cfg.env, args.task, args.predictor)
-    _check_predictor(cfg.env)
   if args.resume_from is not None and args.fork_from is not None:
     raise ValueError("--resume-from and --fork-from exclude each other")
   start, widen = args.resume_from, 0
   if args.fork_from is not None:
-    start, widen = args.fork_from, _style_target_inputs(cfg.env, args.task)
+    from mjlab_psm.tasks.fork import style_target_inputs
+
+    start, widen = args.fork_from, style_target_inputs(cfg.env, args.task)
   if start is not None:
+    from mjlab_psm.tasks.fork import stage_checkpoint
+
     experiment_dir = Path(args.log_root) / cfg.agent.experiment_name
-    run, checkpoint = _stage_checkpoint(start, experiment_dir, widen)
+    run, checkpoint = stage_checkpoint(start, experiment_dir, widen)
     cfg.agent.resume, cfg.agent.load_run, cfg.agent.load_checkpoint = (
       True,
       run,
@@ -321,18 +260,6 @@ def train(args: Train) -> None:
   new = sorted(_run_dirs(experiment_dir) - before, key=lambda p: p.stat().st_mtime)
   if new:
     _report_run(new[-1], args.task, args.motion_file)
-
-
-def _dataset(source: Path, names: tuple[str, ...] = (), exclude: tuple[str, ...] = ()):
-  """An .npz of windows as is, or windows built from a directory of clips or
-  one .csv clip (an .npz is taken for windows: clips in npz need a directory)."""
-  if not source.exists():
-    raise FileNotFoundError(
-      f"{source}: no such windows file (.npz), clip (.csv) or clips directory"
-    )
-  if source.is_file() and source.suffix.lower() != ".csv":
-    return source
-  return _windows_from_clips(source, names, exclude)
 
 
 @dataclass
@@ -391,8 +318,10 @@ def predictor_train(args: PredictorTrain) -> None:
     keep_best=not args.keep_last,
     mirror_augment=args.mirror_augment,
   )
+  from mjlab_psm.features.dataset import windows_source
+
   result = train_predictor(
-    _dataset(args.data, exclude=args.exclude),
+    windows_source(args.data, exclude=args.exclude),
     args.out,
     cfg,
     model_cfg=PredictorConfig(center_history=True) if args.center_history else None,
@@ -428,28 +357,19 @@ class PredictorEval:
 def predictor_eval(args: PredictorEval) -> None:
   import json
 
-  from mjlab_psm.mdp.predictor_io import bundled_predictor_path
+  from mjlab_psm.constants import bundled_predictor_path
+  from mjlab_psm.features.dataset import training_windows, windows_source
   from mjlab_psm.predictor import evaluate_predictor, format_table, load_predictor
 
   loaded = load_predictor(args.predictor or bundled_predictor_path())
   train_source = args.train_data
   if train_source is None and args.clips.is_dir():
     train_source = args.clips
-  train_names: tuple[str, ...] = ()
-  if train_source is not None and train_source.is_dir():
-    # Only the clips the predictor trained on: a directory may hold the
-    # evaluated ones too, which must not reach the baseline.
-    train_names = tuple(loaded.metadata["training"]["data"]["train_clips"])
-    missing = [n for n in train_names if not any(train_source.glob(f"{n}.*"))]
-    if missing:
-      raise FileNotFoundError(
-        f"{train_source} lacks the predictor's training clips {missing}, which "
-        "the linear baseline is fitted on: pass --train-data (clips directory "
-        "or .npz)"
-      )
-  train_data = _dataset(train_source, names=train_names) if train_source else None
+  train_data = None
+  if train_source is not None:
+    train_data = training_windows(train_source, loaded.metadata)
   results = evaluate_predictor(
-    loaded, _dataset(args.clips, names=args.clip_names), train_data=train_data
+    loaded, windows_source(args.clips, names=args.clip_names), train_data=train_data
   )
   print(format_table(results))
   if args.json:
@@ -508,7 +428,7 @@ class Eval:
 def eval_policies(args: Eval) -> None:
   _use_device(args.device)
   from mjlab_psm.eval.protocol import ProtocolCfg
-  from mjlab_psm.eval.report import run_report
+  from mjlab_psm.eval.run import run_report
 
   cfg = ProtocolCfg(
     duration_s=args.duration_s,
@@ -567,41 +487,30 @@ def reward_balance(args: RewardBalance) -> None:
   _use_device(args.device)
   import json
 
-  from mjlab_psm.eval.balance import balance, check_velocity_task, summary, table
-  from mjlab_psm.eval.env import EvalError
+  from mjlab_psm.eval.balance import (
+    balance,
+    balance_windows,
+    check_velocity_task,
+    summary,
+    table,
+  )
   from mjlab_psm.eval.policies import PolicySpec
-  from mjlab_psm.eval.schedules import KINDS, clip_schedules
-  from mjlab_psm.features.layout import FPS
-  from mjlab_psm.motion import load_clips
-  from mjlab_psm.motion.resample import resample
 
   check_velocity_task(args.task)
-  bad = sorted(set(args.kinds) - set(KINDS))
-  if bad:
-    raise ValueError(f"--kinds: unknown {bad}; known: {', '.join(KINDS)}")
   policy = None
   if args.policy is not None:  # the file checked before the slow work
     policy = PolicySpec.parse(f"policy={args.task}:{args.policy}")
-  names = () if args.clips.is_file() else args.clip_names
-  clips = load_clips(args.clips, names=names)
-  if args.cleared:
-    from mjlab_psm.motion.clearance import ClearanceCfg, clear_self_contacts
-    from mjlab_psm.robots import G1
-
-    cfg = ClearanceCfg(clearance=args.clearance)
-    clips = [clear_self_contacts(c, G1, cfg)[0] for c in clips]
-  schedules = clip_schedules(clips, args.duration_s, args.max_windows)
-  if args.kinds:
-    schedules = [s for s in schedules if s.kind in args.kinds]
-  if not schedules:
-    raise EvalError(
-      f"no {'/'.join(args.kinds) or 'walking'} window of {args.duration_s:g} s in "
-      f"{', '.join(c.name for c in clips)}"
-    )
-  at_rate = {c.name: resample(c, FPS) for c in clips}
+  clips, schedules = balance_windows(
+    args.clips,
+    args.clip_names,
+    args.duration_s,
+    args.max_windows,
+    args.kinds,
+    args.clearance if args.cleared else None,
+  )
   device = "cuda:0" if args.device == "cuda" else args.device
-  result = balance(args.task, schedules, at_rate, policy, device)
-  result["clips"] = [c.name for c in clips]
+  result = balance(args.task, schedules, clips, policy, device)
+  result["clips"] = list(clips)
   result["cleared"] = args.clearance if args.cleared else None
   print(table(result))
   print()

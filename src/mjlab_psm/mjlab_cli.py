@@ -63,7 +63,7 @@ def style_ghost_args(play: ModuleType, args: list[str]) -> list[str]:
   """`mjlab play` arguments without `--style-ghost`, `play.run_play` made to
   load its config with the style ghost; a registered task without PSM terms
   is refused (`SystemExit` with the reason)."""
-  from mjlab_psm.mdp.ghost import with_style_ghost
+  from mjlab_psm.style.ghost import with_style_ghost
 
   load = with_style_ghost(play.load_env_cfg)
   if args and args[0] in play.list_tasks():

@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.balance import ACTION_TERMS, replay_rates
 from mjlab_psm.eval.schedules import clip_schedules
-from mjlab_psm.features.layout import FPS
 from mjlab_psm.motion import load_clips
 from mjlab_psm.motion.resample import resample
 
@@ -19,7 +19,7 @@ REPO_POLICIES = Path(__file__).resolve().parents[2] / "results" / "policies"
 def windows(shared_clips_dir):
   clips = load_clips(shared_clips_dir, names=("walk1_subject2",))
   schedules = clip_schedules(clips, window_s=3.0, max_windows=2)
-  return schedules, {c.name: resample(c, FPS) for c in clips}
+  return schedules, {c.name: resample(c, CONTROL_FPS) for c in clips}
 
 
 def test_replay_pays_the_clip_its_steps(windows):

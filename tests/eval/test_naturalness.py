@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import torch
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.naturalness import (
   NATURALNESS,
   naturalness,
@@ -19,7 +20,7 @@ from mjlab_psm.eval.naturalness import (
   touchdowns,
 )
 from mjlab_psm.features.gait import ContactRule, duty_cycle, foot_contact
-from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.step import target_step
 from mjlab_psm.robots import G1
 
@@ -35,8 +36,8 @@ def gait(freq, step, duty, arm, arm_lag_deg, seconds=10.0):
   negative) at its touchdown; each shoulder pitch swings `arm` rad amplitude
   with the opposite hip, `arm_lag_deg` behind it, on a slow drift.
   """
-  frames = np.arange(round(seconds * FPS))
-  t = frames / FPS
+  frames = np.arange(round(seconds * CONTROL_FPS))
+  t = frames / CONTROL_FPS
   h = np.array([np.cos(YAW), np.sin(YAW), 0.0])
   lateral = np.array([-np.sin(YAW), np.cos(YAW), 0.0])
   stride = 2 * step
@@ -64,7 +65,7 @@ def gait(freq, step, duty, arm, arm_lag_deg, seconds=10.0):
     joints[:, G1.joint_names.index(name)] = value
   f32 = {"dtype": torch.float32}
   pos = torch.tensor(foot_pos, **f32)
-  contact = foot_contact(pos, FPS, ContactRule())
+  contact = foot_contact(pos, CONTROL_FPS, ContactRule())
   target = target_step(
     FeatureLayout.from_robot(G1),
     torch.tensor(joints, **f32),
@@ -93,7 +94,7 @@ def test_walk_is_measured_as_built(walk):
   assert walk["step_frequency"] == pytest.approx(0.9, rel=3e-3)
   assert walk["step_length"] == pytest.approx(0.3, abs=1e-5)
   # Two double supports of 0.1 cycle each, within a frame each (55.6 a cycle).
-  assert walk["double_support"] == pytest.approx(0.2, abs=2 * 0.9 / FPS)
+  assert walk["double_support"] == pytest.approx(0.2, abs=2 * 0.9 / CONTROL_FPS)
   for side in ("left", "right"):
     assert walk[f"shoulder_swing_{side}"] == pytest.approx(SPREAD * 0.25, rel=0.01)
     assert walk[f"arm_leg_phase_{side}"] == pytest.approx(0.0, abs=1.0)
@@ -102,7 +103,7 @@ def test_walk_is_measured_as_built(walk):
 def test_a_shuffle_reads_differently(walk, shuffle):
   assert shuffle["step_frequency"] == pytest.approx(2.0, rel=1e-6)
   assert shuffle["step_length"] == pytest.approx(0.08, abs=1e-5)
-  assert shuffle["double_support"] == pytest.approx(0.6, abs=2 * 2.0 / FPS)
+  assert shuffle["double_support"] == pytest.approx(0.6, abs=2 * 2.0 / CONTROL_FPS)
   for side in ("left", "right"):
     assert shuffle[f"shoulder_swing_{side}"] == pytest.approx(SPREAD * 0.03, rel=0.02)
     assert shuffle[f"arm_leg_phase_{side}"] == pytest.approx(180.0, abs=1.0)
@@ -139,7 +140,7 @@ def test_a_flicker_in_stance_is_no_touchdown():
 
 def test_the_trend_is_not_the_swing():
   """A step in posture (0.5 rad held forward from mid-window) is no swing."""
-  t = np.arange(500) / FPS
+  t = np.arange(500) / CONTROL_FPS
   swing = 0.1 * np.sin(2 * np.pi * t)
   posture = np.where(t > 5.0, 0.5, 0.0)
   assert swing_amplitude(swing + posture) < 1.5 * swing_amplitude(swing)

@@ -155,7 +155,7 @@ def test_whiskers_stay_non_negative():
 def test_a_bad_policy_is_refused_before_any_rollout(ref_policy_dir, monkeypatch):
   """The stock policy (99 inputs) given as Vanilla (101): refused before the
   zero policy listed first runs a single rollout."""
-  from mjlab_psm.eval import report as rep
+  from mjlab_psm.eval import run as rep
   from mjlab_psm.eval.env import EvalError
   from mjlab_psm.eval.protocol import ProtocolCfg
   from mjlab_psm.eval.schedules import scripted_schedules

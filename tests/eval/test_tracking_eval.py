@@ -21,8 +21,9 @@ from mjlab_psm.eval.disturbances import standard_schedule
 from mjlab_psm.eval.env import CommandLimits, EvalEnv, EvalError
 from mjlab_psm.eval.policies import PolicySpec, load_policy
 from mjlab_psm.eval.protocol import ProtocolCfg, plan
-from mjlab_psm.eval.report import evaluate, load_schedules, write_report
+from mjlab_psm.eval.report import write_report
 from mjlab_psm.eval.rollout import Rollouts, run_rollouts
+from mjlab_psm.eval.run import evaluate, load_schedules
 from mjlab_psm.eval.schedules import Schedule
 from mjlab_psm.motion import kinematics_for, load_clip
 from mjlab_psm.robots import G1
@@ -73,7 +74,7 @@ def motion_cache(tmp_path_factory):
   """Clip conversions go to a temporary cache, not ~/.cache."""
   with pytest.MonkeyPatch.context() as mp:
     cache = tmp_path_factory.mktemp("motions")
-    mp.setattr("mjlab_psm.mdp.tracking.default_cache_dir", lambda: cache)
+    mp.setattr("mjlab_psm.motion.cache.default_cache_dir", lambda: cache)
     yield cache
 
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from mjlab_psm.cli import main
+from mjlab_psm.constants import HISTORY_LEN
 from mjlab_psm.features.dataset import DatasetSummary, build_dataset
-from mjlab_psm.features.layout import HISTORY_LEN
 from mjlab_psm.motion import Clip, kinematics_for
 from mjlab_psm.predictor import PredictorConfig, load_dataset
 from mjlab_psm.predictor.card import model_card
@@ -36,9 +36,9 @@ def test_builds_windows_from_a_clip_directory(shared_clips_dir, tmp_path, capsys
   np.testing.assert_array_equal(np.load(one)["target"], data["target"])
   # So does a .csv clip given where `predictor train --data` and `predictor
   # eval --clips` take windows or clips.
-  from mjlab_psm.cli import _dataset
+  from mjlab_psm.features.dataset import windows_source
 
-  windows = _dataset(clips / "walk4_subject1.csv")
+  windows = windows_source(clips / "walk4_subject1.csv")
   np.testing.assert_array_equal(np.asarray(windows["target"]), data["target"])
 
 
@@ -69,7 +69,7 @@ def test_bad_clip_exits_non_zero_and_writes_nothing(tmp_path, capsys):
   assert not out.exists()
 
 
-FPS = 50.0
+CONTROL_FPS = 50.0
 OFFSETS = (0.1, -0.2)
 """Static upper-body posture (rad) of the two synthetic walkers: differs by clip."""
 SWING = 0.2
@@ -79,13 +79,13 @@ SWING = 0.2
 def _walker(name: str, offset: float, seconds: float = 8.0) -> Clip:
   """Walks along x at 1 m/s; upper body = mid-range + offset + a 1 Hz sine."""
   limits = kinematics_for(G1).joint_limits
-  t = np.arange(round(seconds * FPS)) / FPS
+  t = np.arange(round(seconds * CONTROL_FPS)) / CONTROL_FPS
   root_pos = np.column_stack([t, np.zeros_like(t), np.full_like(t, 0.76)])
   root_quat = np.tile([1.0, 0.0, 0.0, 0.0], (len(t), 1))
   joints = np.tile(limits.mean(axis=1), (len(t), 1))
   upper = list(G1.index(G1.upper_body_joints))
   joints[:, upper] += offset + SWING * np.sin(2 * np.pi * t)[:, None]
-  return Clip(name, FPS, root_pos, root_quat, joints)
+  return Clip(name, CONTROL_FPS, root_pos, root_quat, joints)
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +104,7 @@ def test_option_off_keeps_the_joint_angles(builds):
   mid = kinematics_for(G1).joint_limits.mean(axis=1)[G1.index(G1.upper_body_joints)]
   for ci, offset in enumerate(OFFSETS):
     first = data["target"][data["clip_index"] == ci][0, 0, :nu]
-    frame = HISTORY_LEN / FPS  # the first target follows the first history
+    frame = HISTORY_LEN / CONTROL_FPS  # the first target follows the first history
     np.testing.assert_allclose(
       first, mid + offset + SWING * np.sin(2 * np.pi * frame), atol=1e-5
     )
@@ -122,10 +122,10 @@ def test_highpass_leaves_mean_pose_plus_swing(builds):
   for ci in range(len(OFFSETS)):
     tgt = data["target"][data["clip_index"] == ci][..., :nu]
     frames = np.arange(len(tgt))[:, None] + HISTORY_LEN + np.arange(tgt.shape[1])
-    want = mean + SWING * np.sin(2 * np.pi * frames / FPS)[..., None]
+    want = mean + SWING * np.sin(2 * np.pi * frames / CONTROL_FPS)[..., None]
     # Half a window from the ends, only the 51-frame window vs 50-frame period
     # mismatch remains (~SWING / 51).
-    inner = (frames[:, 0] >= 25) & (frames[:, -1] < 8 * FPS - 25)
+    inner = (frames[:, 0] >= 25) & (frames[:, -1] < 8 * CONTROL_FPS - 25)
     np.testing.assert_allclose(tgt[inner], want[inner], atol=0.01)
     assert np.abs(tgt - want).max() < SWING  # edges: off, but bounded
   for key in ("history", "command"):

@@ -12,10 +12,10 @@ the held-twist function itself, must agree exactly.
 import pytest
 import torch
 
+from mjlab_psm.eval.replay import ClipReplay
 from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.offline import clip_features, clip_steps, command_twist
-from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import (
   RobotKinematics,
   WalkingFilterCfg,
@@ -42,10 +42,10 @@ def replay(shared_clips_dir, make_env):
     rep.write(t)
     twist_term.vel_command_b[:] = held[t]
     state.compute(dt=env.step_dt)
-    online["history"].append(state.history[1, -1].clone())
-    online["target"].append(state.measured[1].clone())
-    online["command"].append(state.cues[1].clone())
-    online["steps"].append(torch.stack([x[1] for x in state.step_state[:4]]))
+    online["history"].append(state.buffers.history[1, -1].clone())
+    online["target"].append(state.buffers.measured[1].clone())
+    online["command"].append(state.buffers.cues[1].clone())
+    online["steps"].append(torch.stack([x[1] for x in state.buffers.step_state[:4]]))
   steps = clip_steps(seg, RobotKinematics(G1).forward(seg))
   offline_steps = torch.stack(list(steps[:4]), dim=-1)
   online = {k: torch.stack(v) for k, v in online.items()}

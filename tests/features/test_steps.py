@@ -12,7 +12,7 @@ from mjlab_psm.features.steps import (
   touchdown_flags,
 )
 
-FPS = 50.0
+CONTROL_FPS = 50.0
 
 
 def gait(lead_left: float, lead_right: float, period: int, frames: int = 200):
@@ -37,7 +37,7 @@ def run(contact, feet, yaw: float = 0.0):
     len(contact), 4
   )
   direction = torch.tensor([1.0, 0.0]).expand(len(contact), 2)
-  return held_steps(contact, quat, feet, direction, FPS)
+  return held_steps(contact, quat, feet, direction, CONTROL_FPS)
 
 
 def test_an_alternating_walk_holds_its_stride_and_period():
@@ -46,7 +46,7 @@ def test_an_alternating_walk_holds_its_stride_and_period():
   landed = (steps.age == 0) & (steps.count == 2)
   assert landed.sum() >= 4
   assert torch.allclose(steps.stride[landed], torch.tensor(0.4), atol=1e-6)
-  assert torch.allclose(steps.period[landed], torch.tensor(30 / FPS), atol=1e-6)
+  assert torch.allclose(steps.period[landed], torch.tensor(30 / CONTROL_FPS), atol=1e-6)
   # Held between touchdowns, and the age counts the frames since the last one.
   assert steps.age[steps.count > 0].max() == 29
 
@@ -82,5 +82,5 @@ def test_a_flicker_in_stance_is_no_touchdown():
 def test_the_first_step_after_a_reset_lands_nothing():
   state = StepState.zeros(1)
   on = torch.ones(1, 2, dtype=torch.bool)
-  state = step_events(state, on, on, torch.zeros(1), FPS)
+  state = step_events(state, on, on, torch.zeros(1), CONTROL_FPS)
   assert state.count.item() == 0 and state.age.item() == 1

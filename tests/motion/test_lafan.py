@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjlab_psm.motion import CONTROL_FPS, ClipError, load_lafan1_csv, require_length
+from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.motion import ClipError, load_lafan1_csv, require_length
 from mjlab_psm.robots import G1
 
 

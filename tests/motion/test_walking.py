@@ -8,19 +8,21 @@ from mjlab_psm.motion import Clip, WalkingFilterCfg, walking_segments
 from mjlab_psm.robots import G1
 
 CFG = WalkingFilterCfg()
-FPS = 50.0
+CONTROL_FPS = 50.0
 CROUCHED = 0.66
 """m: the LAFAN1 crouched walks sit below this; upright walking never does."""
 
 
 def _profile(pieces: list[tuple[float, float, float]]) -> Clip:
   """A clip from (seconds, speed m/s, root height m) pieces, walking along x."""
-  speed = np.concatenate([np.full(round(s * FPS), v) for s, v, _ in pieces])
-  height = np.concatenate([np.full(round(s * FPS), h) for s, _, h in pieces])
+  speed = np.concatenate([np.full(round(s * CONTROL_FPS), v) for s, v, _ in pieces])
+  height = np.concatenate([np.full(round(s * CONTROL_FPS), h) for s, _, h in pieces])
   t = len(speed)
-  root_pos = np.column_stack([np.cumsum(speed) / FPS, np.zeros(t), height])
+  root_pos = np.column_stack([np.cumsum(speed) / CONTROL_FPS, np.zeros(t), height])
   quat = np.tile([1.0, 0.0, 0.0, 0.0], (t, 1))
-  return Clip("profile", FPS, root_pos, quat, np.zeros((t, len(G1.joint_names))))
+  return Clip(
+    "profile", CONTROL_FPS, root_pos, quat, np.zeros((t, len(G1.joint_names)))
+  )
 
 
 def _kept(segments: list[Clip]) -> int:
@@ -36,8 +38,8 @@ def test_drops_crouch_and_standing() -> None:
   start, stop = (int(x) for x in second.name.split("_f")[1].split("-"))
   # Smoothing lets a walk start up to half a window before its first step.
   assert stop == clip.num_frames
-  assert 12 * FPS - CFG.smooth_s * FPS / 2 <= start <= 12 * FPS
-  assert first.num_frames == 5 * FPS  # walking right up to the crouch
+  assert 12 * CONTROL_FPS - CFG.smooth_s * CONTROL_FPS / 2 <= start <= 12 * CONTROL_FPS
+  assert first.num_frames == 5 * CONTROL_FPS  # walking right up to the crouch
   for s in segments:
     assert s.root_pos[:, 2].min() > CFG.min_height_ratio * G1.default_height
 
@@ -64,14 +66,14 @@ def test_shared_clips(lafan_clips: dict[str, Clip]) -> None:
   for name, clip in lafan_clips.items():
     segments = walking_segments(clip, CFG)
     kept_share[name] = _kept(segments) / clip.num_frames
-    total_min = clip.num_frames / FPS / 60
-    kept_min = _kept(segments) / FPS / 60
+    total_min = clip.num_frames / CONTROL_FPS / 60
+    kept_min = _kept(segments) / CONTROL_FPS / 60
     print(
       f"{name:16} {total_min:9.2f} {kept_min:9.2f} "
       f"{kept_share[name]:5.0%} {len(segments):5d}"
     )
     for s in segments:
-      assert s.duration >= CFG.min_duration_s - 1 / FPS
+      assert s.duration >= CFG.min_duration_s - 1 / CONTROL_FPS
       assert s.root_pos[:, 2].min() > CROUCHED
     crouched = clip.root_pos[:, 2] < CROUCHED
     if name.startswith(("walk2_subject3", "walk3_subject1", "walk3_subject3")):

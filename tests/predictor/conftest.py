@@ -16,7 +16,7 @@ from mjlab_psm.predictor import (
   load_dataset,
   train,
 )
-from mjlab_psm.predictor.synthetic import make_synthetic_dataset
+from mjlab_psm.testing import make_synthetic_dataset
 
 FAST = TrainConfig(
   updates=200,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mjlab_psm.predictor import default_val_clips, load_dataset, split_by_clip
-from mjlab_psm.predictor.synthetic import (
+from mjlab_psm.testing import (
   HISTORY_NAMES,
   TARGET_NAMES,
   _Channels,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import torch
 
+from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.predictor import (
-  GAIT_DESCRIPTORS,
   evaluate_predictor,
   format_table,
   load_dataset,
@@ -37,7 +37,7 @@ def test_result_layout_is_json_able(results, dataset):
   assert list(results["upper_body_rmse"]["per_joint"]) == list(
     dataset.target_names[:17]
   )
-  assert list(results["gait_error"]) == list(GAIT_DESCRIPTORS)
+  assert list(results["gait_error"]) == list(GAIT_NAMES)
   assert set(results["baselines"]) == {"mean_pose", "linear"}
 
 

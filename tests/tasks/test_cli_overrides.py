@@ -33,7 +33,7 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
 
 def test_reward_weight_flag_of_the_train_command():
   from mjlab_psm.cli import Train, train_config
-  from mjlab_psm.tasks.style import PsmStyleCfg
+  from mjlab_psm.style.config import PsmStyleCfg
 
   args = tyro.cli(
     Train, args=["--reward-weight", "style_step_length", "1.0", "pose", "0.2"]
@@ -53,7 +53,7 @@ def test_a_curriculum_on_another_iteration_length_is_refused(task):
   """Thresholds are in PPO iterations: the runner refuses an env whose
   curriculum converts them with another step count, and the flag the error
   names fixes it."""
-  from mjlab_psm.tasks.runner import check_curriculum_clock
+  from mjlab_psm.tasks.velocity.rl import check_curriculum_clock
 
   def parse(*extra):
     return tyro.cli(

@@ -25,14 +25,15 @@ from mjlab.tasks.tracking.mdp import MotionCommand
 from mjlab.utils.lab_api.math import quat_from_euler_xyz, quat_mul
 
 from mjlab_psm.features.offline import command_twist
-from mjlab_psm.mdp.tracking import tracking_npz
 from mjlab_psm.motion import kinematics_for, load_clip, write_bones_seed_csv
+from mjlab_psm.motion.cache import tracking_npz
 from mjlab_psm.robots import G1
-from mjlab_psm.tasks.style import PsmStyleCfg
-from mjlab_psm.tasks.tracking import BODY_TERMS, IMITATION, TrackingOnPolicyRunner
+from mjlab_psm.style.config import PsmStyleCfg
+from mjlab_psm.tasks.tracking.config.g1.env_cfgs import BODY_TERMS, IMITATION
+from mjlab_psm.tasks.tracking.rl import TrackingOnPolicyRunner
 
 TASK = "G1-Tracking"
-SECONDS, FPS = 6.0, 30.0
+SECONDS, CONTROL_FPS = 6.0, 30.0
 """LAFAN1-G1 CSVs are 30 fps: the env sees the clip resampled to 50 Hz."""
 V0, V1, WZ = 0.2, 0.8, 0.2
 """Forward speed ramps V0 -> V1 (m/s) over the clip; constant yaw rate (rad/s)."""
@@ -51,7 +52,7 @@ def clip_csv(tmp_path_factory) -> Path:
   step = speed(fine) * dt
   x = np.concatenate([[0.0], np.cumsum((step * np.cos(yaw))[:-1])])
   y = np.concatenate([[0.0], np.cumsum((step * np.sin(yaw))[:-1])])
-  keep = np.arange(0, fine.size, round(fine.size / (SECONDS * FPS)))
+  keep = np.arange(0, fine.size, round(fine.size / (SECONDS * CONTROL_FPS)))
   t, yaw = fine[keep], yaw[keep]
   zeros = np.zeros_like(t)
   root = np.column_stack([x[keep], y[keep], zeros + 0.78])

@@ -35,7 +35,8 @@ from mjlab_psm.eval.env import (
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.policies import PolicySpec, load_policy, trained_tasks
 from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
-from mjlab_psm.eval.report import evaluate, load_schedules, run_report, write_report
+from mjlab_psm.eval.report import write_report
+from mjlab_psm.eval.run import evaluate, load_schedules, run_report
 from mjlab_psm.eval.rollout import Rollouts, RolloutSpec, run_rollouts
 from mjlab_psm.eval.schedules import (
   KINDS,

@@ -21,19 +21,23 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.env import EvalEnv, EvalError, tracks_clip
 from mjlab_psm.eval.policies import PolicySpec, load_policy
 from mjlab_psm.eval.protocol import ProtocolCfg, plan
+from mjlab_psm.eval.replay import ClipReplay
 from mjlab_psm.eval.rollout import run_rollouts
-from mjlab_psm.eval.schedules import KINDS, Schedule
-from mjlab_psm.features.layout import FPS
-from mjlab_psm.mdp.replay import ClipReplay
+from mjlab_psm.eval.schedules import KINDS, Schedule, clip_schedules
+from mjlab_psm.motion.clearance import ClearanceCfg, clear_self_contacts
 from mjlab_psm.motion.clip import Clip
+from mjlab_psm.motion.load import load_clips
+from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1, RobotSpec
 
 ACTION_TERMS = ("action_rate_l2", "action_acc_l2")
@@ -77,7 +81,7 @@ def replay_rates(
     mj = env.env
     mj.reset()
     rep = ClipReplay(mj, [clips[n] for n in names], robot)
-    pre = round(preroll_s * FPS)
+    pre = round(preroll_s * CONTROL_FPS)
     steps = len(schedules[0].twist)
     frames, twists = [], []
     for s in schedules:
@@ -135,7 +139,7 @@ def policy_rates(
     terms = tuple(manager.active_terms)
   finally:
     env.close()
-  warm = round(cfg.warmup_s * FPS)
+  warm = round(cfg.warmup_s * CONTROL_FPS)
   steps = torch.stack(rows)[warm:].cpu().numpy().astype(np.float64)  # (T, W, K)
   t = np.arange(steps.shape[0])[:, None]
   fall = np.where(rollouts.fell, rollouts.fall_step - warm, steps.shape[0])
@@ -153,6 +157,35 @@ def check_velocity_task(task: str) -> None:
       f"task {task!r} tracks a clip; reward-balance prices velocity tasks, whose "
       "command a clip's schedule can set"
     )
+
+
+def balance_windows(
+  source: Path,
+  names: Sequence[str],
+  duration_s: float,
+  max_windows: int | None,
+  kinds: Sequence[str] = (),
+  clearance: float | None = None,
+) -> tuple[dict[str, Clip], list[Schedule]]:
+  """The clips of `source` (a directory, only `names` if given, or one clip)
+  at the control rate by name, cleared of self-contacts by `clearance` (m)
+  if given, and their walking windows of `kinds` (all if empty)."""
+  bad = sorted(set(kinds) - set(KINDS))
+  if bad:
+    raise ValueError(f"--kinds: unknown {bad}; known: {', '.join(KINDS)}")
+  clips = load_clips(source, names=() if source.is_file() else tuple(names))
+  if clearance is not None:
+    cfg = ClearanceCfg(clearance=clearance)
+    clips = [clear_self_contacts(c, G1, cfg)[0] for c in clips]
+  schedules = clip_schedules(clips, duration_s, max_windows)
+  if kinds:
+    schedules = [s for s in schedules if s.kind in kinds]
+  if not schedules:
+    raise EvalError(
+      f"no {'/'.join(kinds) or 'walking'} window of {duration_s:g} s in "
+      f"{', '.join(c.name for c in clips)}"
+    )
+  return {c.name: resample(c, CONTROL_FPS) for c in clips}, schedules
 
 
 def balance(

@@ -31,12 +31,11 @@ from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg
 from mjlab.tasks.tracking.mdp import MotionCommand
 from mjlab.tasks.velocity.mdp import UniformVelocityCommandCfg
 
-from mjlab_psm.features.layout import FPS
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.robots import G1, RobotSpec
-from mjlab_psm.tasks.tracking import MOTION, use_clip
-from mjlab_psm.tasks.tracking import tracks_clip as config_tracks_clip
-
-TWIST = "twist"
+from mjlab_psm.style.state import TWIST
+from mjlab_psm.tasks.tracking.clip import MOTION, use_clip
+from mjlab_psm.tasks.tracking.clip import tracks_clip as config_tracks_clip
 
 
 class EvalError(ValueError):
@@ -139,9 +138,11 @@ class EvalEnv:
     self.task = task
     self.agent_cfg = load_rl_cfg(task)
     self.env = ManagerBasedRlEnv(cfg=cfg, device=device)
-    if abs(1.0 / self.env.step_dt - FPS) > 1e-6:
+    if abs(1.0 / self.env.step_dt - CONTROL_FPS) > 1e-6:
       self.env.close()
-      raise EvalError(f"task {task!r} runs at {1 / self.env.step_dt:g} Hz, not {FPS:g}")
+      raise EvalError(
+        f"task {task!r} runs at {1 / self.env.step_dt:g} Hz, not {CONTROL_FPS:g}"
+      )
     self.vec = RslRlVecEnvWrapper(self.env, clip_actions=self.agent_cfg.clip_actions)
     self.robot: Entity = self.env.scene["robot"]
     self.twist = self.env.command_manager.get_term(TWIST)

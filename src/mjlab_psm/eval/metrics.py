@@ -25,14 +25,15 @@ import numpy as np
 import torch
 from scipy.stats import binomtest
 
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.rollout import Rollouts
-from mjlab_psm.features.gait import GAIT_NAMES, ContactRule, duty_cycle
-from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.features.gait import ContactRule, duty_cycle
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.step import target_step
-from mjlab_psm.mdp.kernels import joint_sigmas
 from mjlab_psm.robots import G1, RobotSpec
-from mjlab_psm.tasks.style import PsmStyleCfg
+from mjlab_psm.style.config import PsmStyleCfg
+from mjlab_psm.style.kernels import joint_sigmas
 
 
 @dataclass(frozen=True)
@@ -104,7 +105,7 @@ def recovery(
   eps: float,
   hold: int,
   post: int,
-  dt: float = 1.0 / FPS,
+  dt: float = 1.0 / CONTROL_FPS,
 ) -> Recovery:
   """Recovery after a disturbance at `start` within [start, stop) (module doc)."""
   if 0 <= fall_step < stop:

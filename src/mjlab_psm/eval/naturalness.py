@@ -1,7 +1,7 @@
 """Gait naturalness of one trajectory: cadence, step length, double support, arm swing.
 
 Computed alike on a rollout and on the clip window it follows, from numpy
-arrays of one trajectory at `FPS`: joint angles (T, J) in robot-spec order,
+arrays of one trajectory at `CONTROL_FPS`: joint angles (T, J) in robot-spec order,
 the features' kinematic contact flags (T, 2) (left, right; `foot_contact`
 with `ContactRule`, on sole-site positions) and the (T, 25) target features.
 
@@ -41,7 +41,8 @@ import torch
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import hilbert
 
-from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.steps import touchdown_flags
 from mjlab_psm.robots import G1, RobotSpec
 
@@ -72,7 +73,7 @@ def touchdowns(flags: np.ndarray) -> np.ndarray:
   return np.flatnonzero(touchdown_flags(one)[:, 0].numpy())
 
 
-def step_frequency(contact: np.ndarray, fps: float = FPS) -> float:
+def step_frequency(contact: np.ndarray, fps: float = CONTROL_FPS) -> float:
   """Touchdowns per second per foot (Hz), mean of the feet, from (T, 2) flags."""
   rates = []
   for foot in range(2):
@@ -98,13 +99,13 @@ def double_support(contact: np.ndarray) -> float:
   return float(np.mean(contact[:, 0] & contact[:, 1]))
 
 
-def detrend(angle: np.ndarray, fps: float = FPS) -> np.ndarray:
+def detrend(angle: np.ndarray, fps: float = CONTROL_FPS) -> np.ndarray:
   """(T,) angle less its Gaussian moving average (sigma `TREND_S`)."""
   x = np.asarray(angle, dtype=np.float64)
   return x - gaussian_filter1d(x, TREND_S * fps, mode="reflect")
 
 
-def swing_amplitude(angle: np.ndarray, fps: float = FPS) -> float:
+def swing_amplitude(angle: np.ndarray, fps: float = CONTROL_FPS) -> float:
   """Peak-to-peak swing (rad) of a (T,) angle: 95th - 5th percentile, detrended."""
   return _spread(detrend(angle, fps))
 
@@ -114,7 +115,7 @@ def _spread(x: np.ndarray) -> float:
   return float(p95 - p5)
 
 
-def swing_phase(arm: np.ndarray, leg: np.ndarray, fps: float = FPS) -> float:
+def swing_phase(arm: np.ndarray, leg: np.ndarray, fps: float = CONTROL_FPS) -> float:
   """|Phase| (deg, 0 to 180) between two (T,) swinging angles (module doc)."""
   a, b = detrend(arm, fps), detrend(leg, fps)
   if min(_spread(a), _spread(b)) < MIN_SWING_RAD:
@@ -127,7 +128,7 @@ def naturalness(
   joint_pos: np.ndarray,
   contact: np.ndarray,
   target: np.ndarray,
-  fps: float = FPS,
+  fps: float = CONTROL_FPS,
   robot: RobotSpec = G1,
 ) -> dict[str, float]:
   """`NATURALNESS` of one trajectory: (T, J) joints, (T, 2) contacts, (T, 25)

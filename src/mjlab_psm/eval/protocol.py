@@ -44,6 +44,7 @@ from typing import Literal
 
 import numpy as np
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.disturbances import EnvelopeGrid, push, standard_schedule
 from mjlab_psm.eval.env import CommandLimits, EvalError
 from mjlab_psm.eval.metrics import (
@@ -59,7 +60,6 @@ from mjlab_psm.eval.metrics import (
 from mjlab_psm.eval.naturalness import NATURALNESS, naturalness
 from mjlab_psm.eval.rollout import Rollouts, RolloutSpec
 from mjlab_psm.eval.schedules import Schedule
-from mjlab_psm.features.layout import FPS
 
 
 @dataclass
@@ -118,7 +118,7 @@ def plan(
   `limits`: the task's command limits; None for a tracking task, which is
   given the clip windows of its own clip (module doc).
   """
-  warm = round(cfg.warmup_s * FPS)
+  warm = round(cfg.warmup_s * CONTROL_FPS)
   end_s = cfg.warmup_s + cfg.duration_s
   pushes = standard_schedule(cfg.warmup_s, end_s, cfg.push_impulse)
   if limits is None:
@@ -148,7 +148,7 @@ def plan(
       trials.append(Trial("disturbed", s.name, scenario, r, pushed, clip=s.clip))
   grid = _grid(cfg.envelope)
   if grid is not None:
-    steps = round((cfg.envelope_push_s + cfg.envelope_watch_s) * FPS)
+    steps = round((cfg.envelope_push_s + cfg.envelope_watch_s) * CONTROL_FPS)
     if limits is None:
       walk = RolloutSpec(clip_frames=_envelope_frames(schedules, warm, steps))
     else:
@@ -224,7 +224,7 @@ def measure(
   trials: Sequence[Trial], r: Rollouts, cfg: ProtocolCfg, sigmas: StyleSigmas
 ) -> dict:
   """metrics.json's entry for one policy, from its rollouts of `trials`."""
-  warm = round(cfg.warmup_s * FPS)
+  warm = round(cfg.warmup_s * CONTROL_FPS)
   err = planar_error(r)
   yaw_err = r.command[..., 2] - r.twist[..., 2]
   features = target_features(r)
@@ -240,7 +240,7 @@ def measure(
       "clip": t.clip,
       "replica": t.replica,
       "fell": fell,
-      "fall_time_s": float(r.fall_step[n] / FPS) if fell else None,
+      "fall_time_s": float(r.fall_step[n] / CONTROL_FPS) if fell else None,
     }
     if t.group == "nominal" and not fell:
       frames = slice(warm, int(r.length[n]))
@@ -280,13 +280,13 @@ def _finite(values: dict[str, float]) -> dict[str, float | None]:
 def _events(
   trials: Sequence[Trial], r: Rollouts, err: np.ndarray, cfg: ProtocolCfg
 ) -> list[dict]:
-  hold = round(cfg.recovery_hold_s * FPS)
-  post = round(cfg.post_window_s * FPS)
+  hold = round(cfg.recovery_hold_s * CONTROL_FPS)
+  post = round(cfg.post_window_s * CONTROL_FPS)
   out = []
   for n, t in enumerate(trials):
     if t.group != "disturbed":
       continue
-    steps = [e.step(FPS) for e in t.spec.disturbances] + [int(r.length[n])]
+    steps = [e.step(CONTROL_FPS) for e in t.spec.disturbances] + [int(r.length[n])]
     fall = int(r.fall_step[n])
     for e, start, stop in zip(t.spec.disturbances, steps[:-1], steps[1:], strict=True):
       if 0 <= fall < start:
@@ -373,7 +373,7 @@ def _envelope(trials: Sequence[Trial], r: Rollouts, cfg: ProtocolCfg) -> dict | 
   for n, t in enumerate(trials):
     if t.group != "envelope":
       continue
-    if 0 <= r.fall_step[n] < t.spec.disturbances[0].step(FPS):
+    if 0 <= r.fall_step[n] < t.spec.disturbances[0].step(CONTROL_FPS):
       before += 1  # says nothing about the push: left out of its cell
       continue
     fell[t.cell] += r.fell[n]

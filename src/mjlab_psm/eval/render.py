@@ -39,13 +39,13 @@ from PIL import Image, ImageDraw, ImageFont
 from scipy.ndimage import uniform_filter1d
 from tqdm import tqdm
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.disturbances import Disturbance
 from mjlab_psm.eval.env import EvalEnv, EvalError
 from mjlab_psm.eval.policies import PolicySpec, load_policy
 from mjlab_psm.eval.protocol import ProtocolCfg, plan
 from mjlab_psm.eval.rollout import Rollouts, run_rollouts
 from mjlab_psm.eval.schedules import KINDS, Schedule, clip_schedules
-from mjlab_psm.features.layout import FPS
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.load import load_clips
 from mjlab_psm.motion.resample import resample
@@ -102,11 +102,14 @@ class RenderCfg:
         f"panel size {self.width}x{self.height}: width and height must be even "
         "and positive (H.264)"
       )
-    for name, ratio in (("fps", FPS / self.fps), ("gif_fps", self.fps / self.gif_fps)):
+    for name, ratio in (
+      ("fps", CONTROL_FPS / self.fps),
+      ("gif_fps", self.fps / self.gif_fps),
+    ):
       if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
         raise RenderError(
           f"{name} {getattr(self, name):g} must divide "
-          f"{FPS if name == 'fps' else self.fps:g} (a whole step between frames)"
+          f"{CONTROL_FPS if name == 'fps' else self.fps:g} (a whole step between frames)"
         )
     if self.strip_frames < 1 or not 0 < self.gif_scale <= 1:
       raise RenderError("strip_frames must be >= 1 and gif_scale in (0, 1]")
@@ -114,7 +117,7 @@ class RenderCfg:
   @property
   def stride(self) -> int:
     """Control steps per video frame."""
-    return round(FPS / self.fps)
+    return round(CONTROL_FPS / self.fps)
 
 
 @dataclass(frozen=True)
@@ -194,7 +197,7 @@ def make_panel(
   qpos[:, free : free + 3] = root_pos
   qpos[:, free + 3 : free + 7] = root_quat
   qpos[:, joints] = joint_pos
-  size = max(round(cfg.smooth_s * FPS), 1)
+  size = max(round(cfg.smooth_s * CONTROL_FPS), 1)
   root = np.asarray(root_pos, float)
   lookat = uniform_filter1d(root, size, axis=0, mode="nearest")
   heading = uniform_filter1d(yaw(root_quat), size, mode="nearest")
@@ -242,11 +245,13 @@ def rollout_panel(
     k = np.minimum(k, max(fall - 1, 0))
   marks = []
   for d in disturbances:
-    at = d.step(FPS)
+    at = d.step(CONTROL_FPS)
     if warm <= at < warm + steps and (fall < 0 or at < fall):
       marks.append(_push_mark(d, at - warm, rollouts.root_quat[0, at], steps))
   if fall >= 0:
-    when = f"at {(fall - warm) / FPS:.1f} s" if fall >= warm else "in the warm-up"
+    when = (
+      f"at {(fall - warm) / CONTROL_FPS:.1f} s" if fall >= warm else "in the warm-up"
+    )
     marks.append(Mark(max(fall - warm, 0), steps, f"fell {when}"))
   return make_panel(
     title,
@@ -272,7 +277,7 @@ def _push_mark(
     c, s = np.cos(h), np.sin(h)
     x, y = local / norm
     push = (float(c * x - s * y), float(s * x + c * y))
-  stop = min(frame + round(PUSH_SHOWN_S * FPS), steps)
+  stop = min(frame + round(PUSH_SHOWN_S * CONTROL_FPS), steps)
   return Mark(frame, stop, disturbance.kind, push)
 
 
@@ -326,7 +331,9 @@ class _PanelView:
       draw.text((pad, y), text, font=font, **_OUTLINED)
       y += font.getbbox("Ag")[3] + pad
     bottom = (pad, self.cfg.height - pad)
-    draw.text(bottom, f"{k / FPS:.1f} s", font=self.small, anchor="ld", **_OUTLINED)
+    draw.text(
+      bottom, f"{k / CONTROL_FPS:.1f} s", font=self.small, anchor="ld", **_OUTLINED
+    )
     return np.asarray(image)
 
   def close(self) -> None:
@@ -483,7 +490,7 @@ def policy_panel(
     spec.task + (f"@{spec.clip}" if spec.clip else ""),
     model,
     rollouts,
-    round(protocol.warmup_s * FPS),
+    round(protocol.warmup_s * CONTROL_FPS),
     len(window.twist),
     cfg,
     trial.spec.disturbances,
@@ -513,7 +520,7 @@ def render_window(
   schedules = clip_schedules(loaded, protocol.duration_s)
   chosen = pick_window(schedules, window, kind)
   panels = [policy_panel(s, chosen, protocol, cfg, pushes, device, seed) for s in specs]
-  clip = resample(next(c for c in loaded if c.name == chosen.clip), FPS)
+  clip = resample(next(c for c in loaded if c.name == chosen.clip), CONTROL_FPS)
   panels.insert(0, clip_panel(clip, chosen, panels[0].model, cfg))
   count = frame_count(len(chosen.twist), cfg)
   return write_outputs(render_frames(panels, cfg), out / chosen.name, cfg, count)

@@ -29,12 +29,12 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.disturbances import Disturbance, apply_disturbances
 from mjlab_psm.eval.env import EvalEnv
 from mjlab_psm.eval.policies import Policy
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import ContactRule, foot_contact
-from mjlab_psm.features.layout import FPS
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,7 @@ class Rollouts:
   def contact(self, rule: ContactRule | None = None) -> np.ndarray:
     """(N, T, 2) foot contacts by the features' kinematic rule (as on clips)."""
     pos = torch.from_numpy(self.foot_pos)
-    return foot_contact(pos, FPS, rule or ContactRule()).numpy()
+    return foot_contact(pos, CONTROL_FPS, rule or ContactRule()).numpy()
 
 
 def run_rollouts(

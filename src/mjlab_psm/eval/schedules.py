@@ -38,8 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.features.gait import ContactRule
-from mjlab_psm.features.layout import FPS, FeatureLayout
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.offline import clip_features
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.kinematics import RobotKinematics
@@ -104,7 +105,10 @@ def clip_schedules(
   out: list[Schedule] = []
   for clip in clips:
     windows = _windows(
-      resample(clip, FPS), round(window_s * FPS), walking or WalkingFilterCfg(), kin
+      resample(clip, CONTROL_FPS),
+      round(window_s * CONTROL_FPS),
+      walking or WalkingFilterCfg(),
+      kin,
     )
     out += islice(windows, max_windows)
   return out
@@ -142,7 +146,7 @@ def _windows(
 
 def scripted_schedules(duration_s: float = 10.0) -> list[Schedule]:
   """One schedule of each kind, `duration_s` long."""
-  t = np.arange(round(duration_s * FPS)) / FPS
+  t = np.arange(round(duration_s * CONTROL_FPS)) / CONTROL_FPS
   zero = np.zeros_like(t)
   forward = np.stack([np.full_like(t, 0.8), zero, zero], -1)
   lateral = np.stack([zero, 0.4 * np.sin(2 * np.pi * t / 4.0), zero], -1)

@@ -12,25 +12,20 @@ from mjlab_psm.features.command import (
 )
 from mjlab_psm.features.frames import points_in_root_frame, yaw_frame_twist
 from mjlab_psm.features.gait import (
-  GAIT_NAMES,
   ContactRule,
   duty_cycle,
   foot_contact,
   gait_descriptors,
 )
-from mjlab_psm.features.layout import (
-  FEATURE_VERSION,
-  FPS,
-  HISTORY_LEN,
-  HORIZON,
-  FeatureLayout,
-)
+from mjlab_psm.constants import GAIT_NAMES
+from mjlab_psm.features.layout import FEATURE_VERSION, FeatureLayout
+from mjlab_psm.constants import CONTROL_FPS, HISTORY_LEN, HORIZON
 from mjlab_psm.features.mirror import Mirror
 from mjlab_psm.features.step import history_step, target_step
 
 __all__ = [
   "FEATURE_VERSION",
-  "FPS",
+  "CONTROL_FPS",
   "GAIT_NAMES",
   "HISTORY_LEN",
   "HORIZON",

@@ -15,23 +15,17 @@ import torch
 from scipy.ndimage import uniform_filter1d
 from tqdm import tqdm
 
+from mjlab_psm.constants import CONTROL_FPS, HISTORY_LEN, HORIZON, STD_FLOOR
 from mjlab_psm.features.gait import ContactRule
-from mjlab_psm.features.layout import (
-  FEATURE_VERSION,
-  FPS,
-  HISTORY_LEN,
-  HORIZON,
-  FeatureLayout,
-)
+from mjlab_psm.features.layout import FEATURE_VERSION, FeatureLayout
 from mjlab_psm.features.offline import clip_features, windows
 from mjlab_psm.motion.atomic import atomic_open
 from mjlab_psm.motion.clip import Clip, require_length
 from mjlab_psm.motion.kinematics import RobotKinematics
+from mjlab_psm.motion.load import load_clips
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
 from mjlab_psm.robots import G1, RobotSpec
-
-STD_FLOOR = 1e-3
 
 
 @dataclass
@@ -71,7 +65,7 @@ def slow_upper_body(
   smooths; reflected at the segment's ends, the average there stays near the
   local posture.
   """
-  window = 2 * round(seconds * FPS / 2) + 1
+  window = 2 * round(seconds * CONTROL_FPS / 2) + 1
   upper = target[:, :num_upper].double().numpy()
   return torch.from_numpy(uniform_filter1d(upper, window, axis=0, mode="reflect"))
 
@@ -102,10 +96,10 @@ def build_dataset(
   nu = layout.num_upper
   hist, cmd, tgt, slow, idx = [], [], [], [], []
   for ci, clip in enumerate(tqdm(clips, desc="clips", disable=not progress)):
-    clip = resample(clip, FPS)
+    clip = resample(clip, CONTROL_FPS)
     require_length(clip, HISTORY_LEN + HORIZON)
     summary.clips.append(clip.name)
-    summary.minutes_total[clip.name] = clip.num_frames / FPS / 60
+    summary.minutes_total[clip.name] = clip.num_frames / CONTROL_FPS / 60
     kept, count = 0, 0
     for seg in walking_segments(clip, walking):
       if seg.num_frames < HISTORY_LEN + HORIZON:
@@ -121,7 +115,7 @@ def build_dataset(
       idx.append(torch.full((h.shape[0],), ci, dtype=torch.int64))
       kept += seg.num_frames
       count += h.shape[0]
-    summary.minutes_kept[clip.name] = kept / FPS / 60
+    summary.minutes_kept[clip.name] = kept / CONTROL_FPS / 60
     summary.windows[clip.name] = count
   if not hist:
     raise ValueError("no training windows: the walking filter kept nothing")
@@ -139,7 +133,7 @@ def build_dataset(
     "history_names": np.array(layout.history_names),
     "command_names": np.array(layout.command_names),
     "target_names": np.array(layout.target_names),
-    "fps": np.array(FPS),
+    "fps": np.array(CONTROL_FPS),
     "history_len": np.array(HISTORY_LEN),
     "horizon": np.array(HORIZON),
     "feature_version": np.array(FEATURE_VERSION),
@@ -166,3 +160,47 @@ def save_dataset(data: dict[str, np.ndarray], path: str | Path) -> None:
   path.parent.mkdir(parents=True, exist_ok=True)
   with atomic_open(path) as f:
     np.savez_compressed(f, **data)
+
+
+def windows_from_clips(
+  source: Path,
+  names: Sequence[str] = (),
+  exclude: Sequence[str] = (),
+  upper_highpass_s: float | None = None,
+) -> dict[str, np.ndarray]:
+  """Training windows of the clips in `source` (a directory, only `names` if
+  given, or one clip file), printing what the walking filter kept."""
+  clips = load_clips(source, names=tuple(names), exclude=tuple(exclude))
+  data, summary = build_dataset(clips, upper_highpass_s=upper_highpass_s)
+  print(summary.table())
+  return data
+
+
+def windows_source(
+  source: Path, names: Sequence[str] = (), exclude: Sequence[str] = ()
+) -> Path | dict[str, np.ndarray]:
+  """An .npz of windows as is, or windows built from a directory of clips or
+  one .csv clip (an .npz is taken for windows: clips in npz need a directory)."""
+  if not source.exists():
+    raise FileNotFoundError(
+      f"{source}: no such windows file (.npz), clip (.csv) or clips directory"
+    )
+  if source.is_file() and source.suffix.lower() != ".csv":
+    return source
+  return windows_from_clips(source, names, exclude)
+
+
+def training_windows(source: Path, metadata: dict) -> Path | dict[str, np.ndarray]:
+  """The windows of a predictor's own training clips (its `metadata`) in
+  `source`, a clips directory (which may hold the evaluated clips too: they
+  must not reach a baseline fitted here) or a windows .npz, taken as is."""
+  if not source.is_dir():
+    return windows_source(source)
+  names = tuple(metadata["training"]["data"]["train_clips"])
+  missing = [n for n in names if not any(source.glob(f"{n}.*"))]
+  if missing:
+    raise FileNotFoundError(
+      f"{source} lacks the predictor's training clips {missing}, which the "
+      "linear baseline is fitted on: pass --train-data (clips directory or .npz)"
+    )
+  return windows_source(source, names=names)

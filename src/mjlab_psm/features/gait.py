@@ -29,17 +29,6 @@ import torch
 
 from mjlab_psm.features.frames import wrap_to_pi, x_axis
 
-GAIT_NAMES = (
-  "step_length",
-  "step_width",
-  "left_foot_pitch",
-  "right_foot_pitch",
-  "left_foot_yaw",
-  "right_foot_yaw",
-  "root_height",
-  "duty_cycle",
-)
-
 
 @dataclass(frozen=True)
 class ContactRule:

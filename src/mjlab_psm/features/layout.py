@@ -4,20 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mjlab_psm.constants import FOOT_CHANNELS, GAIT_NAMES, TWIST_CHANNELS
 from mjlab_psm.features.command import COMMAND_NAMES, LOOKAHEADS
-from mjlab_psm.features.gait import GAIT_NAMES
 from mjlab_psm.features.mirror import Mirror
 from mjlab_psm.robots import RobotSpec
 
 FEATURE_VERSION = "psm-features/1"
 """Bump whenever a definition below or in gait/command changes meaning."""
 
-HISTORY_LEN = 25
-HORIZON = 10
-FPS = 50.0
 
-_FEET = tuple(f"{side}_foot_{a}" for side in ("left", "right") for a in "xyz")
-_TWIST = ("root_vx", "root_vy", "root_wz")
 # Reflection in the sagittal (x-z) plane: y, and rotations about x and z, flip.
 _FEET_MIRROR = Mirror((3, 4, 5, 0, 1, 2), (1.0, -1.0, 1.0, 1.0, -1.0, 1.0))
 _TWIST_MIRROR = Mirror((0, 1, 2), (1.0, -1.0, -1.0))
@@ -50,7 +45,7 @@ class FeatureLayout:
     jm_hist = robot.joint_mirror(robot.history_joints)
     jm_up = robot.joint_mirror(robot.upper_body_joints)
     return FeatureLayout(
-      history_names=robot.history_joints + _FEET + _TWIST,
+      history_names=robot.history_joints + FOOT_CHANNELS + TWIST_CHANNELS,
       command_names=COMMAND_NAMES,
       target_names=robot.upper_body_joints + GAIT_NAMES,
       history_mirror=Mirror.concat(

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 import torch
 from mjlab.utils.lab_api.math import axis_angle_from_quat, quat_conjugate, quat_mul
 
+from mjlab_psm.constants import HISTORY_LEN, HORIZON
 from mjlab_psm.features.command import command_cues, future_twists, smooth_twist
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import ContactRule, duty_cycle, foot_contact
-from mjlab_psm.features.layout import HISTORY_LEN, HORIZON, FeatureLayout
+from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.step import history_step, target_step
 from mjlab_psm.features.steps import StepState, held_steps, travel_direction
 from mjlab_psm.motion.clip import Clip

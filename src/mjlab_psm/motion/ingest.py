@@ -12,13 +12,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.clip import Clip, ClipError, validate_clip
 from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import RobotSpec
-
-CONTROL_FPS = 50.0
-"""mjlab's env step rate (decimation 4 x 5 ms): every clip is stored at this rate."""
 
 
 @lru_cache(maxsize=None)

@@ -1,4 +1,4 @@
-"""mjlab's tracking motion file (what `tasks/tracking/mdp/commands.py` loads).
+"""mjlab's tracking motion file (what mjlab's `tasks/tracking/mdp/commands.py` loads).
 
 Same keys, shapes and dtypes as `mjlab/scripts/csv_to_npz.py` writes: `fps` as a
 one-element array, then float32 `joint_pos`, `joint_vel` (T, J) in the entity's
@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.atomic import atomic_open
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import CONTROL_FPS, check, finish, kinematics_for
+from mjlab_psm.motion.ingest import check, finish, kinematics_for
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1, RobotSpec
 

@@ -5,9 +5,8 @@ checked on any machine and loaded by the RL side as one file (TorchScript by
 default, or a state dict: `export_predictor`).
 """
 
+from mjlab_psm.constants import GAIT_NAMES, GAIT_UNITS
 from mjlab_psm.predictor.dataset import (
-  DESCRIPTOR_UNITS,
-  GAIT_DESCRIPTORS,
   MirrorTable,
   PredictorDataset,
   default_val_clips,
@@ -25,8 +24,8 @@ from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
 from mjlab_psm.predictor.train import TrainConfig, Trainer, TrainResult, train
 
 __all__ = [
-  "DESCRIPTOR_UNITS",
-  "GAIT_DESCRIPTORS",
+  "GAIT_UNITS",
+  "GAIT_NAMES",
   "LoadedPredictor",
   "MirrorTable",
   "MotionPredictor",

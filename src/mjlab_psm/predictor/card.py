@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from mjlab_psm.predictor.dataset import DESCRIPTOR_UNITS
+from mjlab_psm.constants import GAIT_UNITS
 
 
 def model_card(metadata: Mapping[str, Any]) -> str:
@@ -137,7 +137,7 @@ def _metrics(m: Mapping[str, Any] | None, split: str) -> list[str]:
   ]
   for name, err in m["gait_error"].items():
     lines.append(
-      f"| {name} ({DESCRIPTOR_UNITS.get(name, '?')}) | {err:.4f} "
+      f"| {name} ({GAIT_UNITS.get(name, '?')}) | {err:.4f} "
       f"| {base['mean_pose']['gait_error'][name]:.4f} "
       f"| {_num(linear and linear['gait_error'][name])} |"
     )

@@ -14,31 +14,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-GAIT_DESCRIPTORS = (
-  "step_length",
-  "step_width",
-  "left_foot_pitch",
-  "right_foot_pitch",
-  "left_foot_yaw",
-  "right_foot_yaw",
-  "root_height",
-  "duty_cycle",
-)
-"""The last 8 target channels, in order (units: m, m, rad x4, m, fraction)."""
-
-DESCRIPTOR_UNITS = {
-  "step_length": "m",
-  "step_width": "m",
-  "left_foot_pitch": "rad",
-  "right_foot_pitch": "rad",
-  "left_foot_yaw": "rad",
-  "right_foot_yaw": "rad",
-  "root_height": "m",
-  "duty_cycle": "fraction",
-}
-
-STD_FLOOR = 1e-3
-"""Floor on normalisation std, so constant channels do not blow up."""
+from mjlab_psm.constants import GAIT_NAMES, STD_FLOOR
 
 VELOCITY_DIM = 3
 """Trailing history channels (root vx, vy, wz) that bypass the GRU."""
@@ -94,7 +70,7 @@ class PredictorDataset:
   command: np.ndarray
   """(N, 18) float32."""
   target: np.ndarray
-  """(N, horizon, 25) float32: upper-body joints, then `GAIT_DESCRIPTORS`."""
+  """(N, horizon, 25) float32: upper-body joints, then `GAIT_NAMES`."""
   clip_index: np.ndarray
   clip_names: tuple[str, ...]
   history_names: tuple[str, ...]
@@ -125,7 +101,7 @@ class PredictorDataset:
 
   @property
   def num_upper(self) -> int:
-    return len(self.target_names) - len(GAIT_DESCRIPTORS)
+    return len(self.target_names) - len(GAIT_NAMES)
 
   @property
   def present_clips(self) -> tuple[str, ...]:
@@ -259,8 +235,8 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
     if mean.shape != (dims[g],) or std.shape != (dims[g],):
       fail(f"{g}_mean/std must have {dims[g]} entries")
     stats[g] = Stats(mean, np.maximum(std, STD_FLOOR))
-  if names["target"][-len(GAIT_DESCRIPTORS) :] != GAIT_DESCRIPTORS:
-    fail(f"target_names must end with {list(GAIT_DESCRIPTORS)}")
+  if names["target"][-len(GAIT_NAMES) :] != GAIT_NAMES:
+    fail(f"target_names must end with {list(GAIT_NAMES)}")
   for key, arr in (("history", history), ("command", command), ("target", target)):
     if not np.isfinite(arr).all():
       fail(f"{key} contains non-finite values")

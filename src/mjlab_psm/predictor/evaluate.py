@@ -2,7 +2,7 @@
 
 Units: upper-body errors are in rad; gait descriptors keep their own units
 (step_length, step_width, root_height in m; foot pitch / yaw in rad;
-duty_cycle as a fraction of the gait cycle), see `DESCRIPTOR_UNITS`.
+duty_cycle as a fraction of the gait cycle), see `GAIT_UNITS`.
 """
 
 from __future__ import annotations
@@ -15,11 +15,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from mjlab_psm.predictor.dataset import (
-  DESCRIPTOR_UNITS,
-  PredictorDataset,
-  load_dataset,
-)
+from mjlab_psm.constants import GAIT_UNITS
+from mjlab_psm.predictor.dataset import PredictorDataset, load_dataset
 from mjlab_psm.predictor.loading import LoadedPredictor, load_predictor
 
 _CHUNK = 8192
@@ -111,7 +108,7 @@ def format_table(results: Mapping[str, Any]) -> str:
     f"{'gait descriptor RMSE':<28}{'predictor':>11}{'mean pose':>11}{'linear':>11}",
   ]
   for name, err in results["gait_error"].items():
-    label = f"{name} ({DESCRIPTOR_UNITS.get(name, '?')})"
+    label = f"{name} ({GAIT_UNITS.get(name, '?')})"
     lines.append(
       f"  {label:<26}{err:>11.4f}{base['mean_pose']['gait_error'][name]:>11.4f}"
       f"{_fmt(linear and linear['gait_error'][name]):>11}"

@@ -70,14 +70,14 @@ class TrainConfig:
   """After training, fit per-channel shrinkage toward the training mean on the
   held-out clips (`calibration.fit_calibration`); the exported file applies
   it. Opt-in: on a subject it never saw it buys a little RMSE by damping the
-  forecast (LAFAN1, subject 2: 0.257 vs 0.325 rad, arm amplitude x 0.3), a
-  weaker target for the style reward. Without held-out clips it is skipped."""
+  forecast, a weaker target for the style reward (results/README.md, "Why
+  the style gap is small"). Without held-out clips it is skipped."""
   keep_best: bool = True
   """With held-out clips, export the weights with the lowest validation loss
   (`Trainer.validation_loss`, checked every `select_every` updates) rather
-  than the last: the schedule runs in full, but on the shared clips (three
-  training subjects) the held-out upper-body error starts rising after a few
-  hundred updates while the training loss keeps falling."""
+  than the last: the schedule runs in full, but with few training subjects
+  the held-out error starts rising long before the training loss stops
+  falling."""
   select_every: int = 100
   eval_every: int = 1000
   checkpoint_every: int = 5000

@@ -36,6 +36,7 @@ G1 = RobotSpec(
   # Roll and yaw axes flip under a sagittal reflection; pitch axes do not.
   negate_under_mirror=("_roll", "_yaw"),
   default_height=0.78,
+  walking_height=0.76,
   mjspec_factory="mjlab.asset_zoo.robots.unitree_g1.g1_constants:get_spec",
   entity_cfg_factory="mjlab.asset_zoo.robots:get_g1_robot_cfg",
   clearance_joints=_side("left", _ARM) + _side("right", _ARM),

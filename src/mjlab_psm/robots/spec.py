@@ -1,8 +1,8 @@
 """What PSM needs to know about a humanoid, in one dataclass.
 
 A new robot needs a new `RobotSpec` only: joint groups, feet and the mirror
-table. The spec is pure data (no mjlab import) so the standalone predictor can
-check its metadata against it.
+table. The spec is pure data (no mjlab import): the motion and feature code and the
+offline tools use it without building an environment.
 """
 
 from __future__ import annotations
@@ -40,6 +40,9 @@ class RobotSpec:
   """Substrings of joint names whose angle flips sign under the mirror (roll, yaw)."""
   default_height: float
   """Nominal standing root height (m), for the walking filter's defaults."""
+  walking_height: float
+  """Root height (m) the locomotion tasks' `root_height` penalty holds while
+  walking: knees bent a little below the standing pose."""
   mjspec_factory: str
   """'module:function' returning the robot's `mujoco.MjSpec` (for kinematics)."""
   entity_cfg_factory: str

@@ -17,8 +17,8 @@ from mjlab.rl import MjlabOnPolicyRunner, RslRlVecEnvWrapper
 from mjlab.rl.exporter_utils import attach_metadata_to_onnx, get_base_metadata
 from mjlab.tasks.registry import list_tasks, load_env_cfg, load_rl_cfg, load_runner_cls
 
-from mjlab_psm.tasks.runner import drop_training_only_commands
-from mjlab_psm.tasks.tracking import tracks_clip, use_clip
+from mjlab_psm.tasks.tracking.clip import tracks_clip, use_clip
+from mjlab_psm.tasks.velocity.rl import drop_training_only_commands
 
 
 def slim_checkpoint(checkpoint: Path, out: Path) -> Path:

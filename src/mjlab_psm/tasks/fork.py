@@ -12,9 +12,16 @@ widened critic computes exactly the values the Vanilla critic did.
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
 from typing import Any
 
 import torch
+from mjlab.envs import ManagerBasedRlEnvCfg
+
+from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.robots import ROBOTS
+from mjlab_psm.style.config import STATE, STYLE_TARGET
 
 _NORM = "obs_normalizer."
 _FIRST = "mlp.0.weight"
@@ -71,3 +78,27 @@ def _optimizer_index(checkpoint: dict[str, Any]) -> int:
   return len(params(checkpoint["actor_state_dict"])) + params(
     checkpoint["critic_state_dict"]
   ).index(_FIRST)
+
+
+def stage_checkpoint(
+  path: Path, experiment_dir: Path, widen_critic_by: int = 0
+) -> tuple[str, str]:
+  """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
+  GPU checkpoint resumes anywhere; returns mjlab's (load_run, load_checkpoint)."""
+  if not path.is_file():
+    raise FileNotFoundError(f"{path}: no such checkpoint")
+  run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
+  state = torch.load(path, map_location="cpu", weights_only=False)
+  if widen_critic_by:
+    state = widen_critic(state, widen_critic_by)
+  (experiment_dir / run).mkdir(parents=True, exist_ok=True)
+  torch.save(state, experiment_dir / run / path.name)
+  return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
+
+
+def style_target_inputs(env_cfg: ManagerBasedRlEnvCfg, task: str) -> int:
+  """Critic inputs a PSM task adds to Vanilla's: the style target, if observed."""
+  state = env_cfg.commands.get(STATE)
+  if state is None or STYLE_TARGET not in env_cfg.observations["critic"].terms:
+    raise ValueError(f"--fork-from: task {task!r}'s critic has no style target")
+  return len(FeatureLayout.from_robot(ROBOTS[state.robot]).target_names)

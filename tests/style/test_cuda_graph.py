@@ -13,7 +13,8 @@ import torch
 from torch.utils._python_dispatch import TorchDispatchMode
 from torch.utils._pytree import tree_flatten
 
-from mjlab_psm.mdp.cuda_graph import GraphedStep
+from mjlab_psm.features.steps import MIN_SWING
+from mjlab_psm.style.cuda_graph import GraphedStep
 
 
 def _with(**fields):
@@ -56,14 +57,19 @@ def test_graphed_writers_name_every_tensor_they_write(make_env):
     env.step(action)
   state = env.command_manager.get_term("psm")
   r_up = env.reward_manager.get_term_cfg("style_upper_body").func
-  target = state.forecast[:, state.cfg.forecast_step]
+  target = state.buffers.forecast[:, state.cfg.forecast_step]
   nan = float("nan")
 
   def perturb_update():
+    b, held = state.buffers, state.buffers.step_state
     env.command_manager.get_command("twist")[:, 0] += 0.2
-    state.contacts[:, 0::2], state.contacts[:, 1::2] = True, False
-    state.history[1, -1, 0] = nan  # counted, and env 1's forecast invalid
-    state.prev_foot_pos += 0.01  # the write sets it to this pose's feet
+    b.contacts[:, 0::2], b.contacts[:, 1::2] = True, False
+    b.history[1, -1, 0] = nan  # counted, and env 1's forecast invalid
+    b.prev_foot_pos[1] += 0.01  # the write sets it to this pose's feet
+    # Env 0 stands still: its feet, airborne long enough before, touch down.
+    b.contacts[0, -1] = False
+    held.air[0], held.count[0] = float(MIN_SWING), 1.0
+    held.stride[0] = held.period[0] = 9.0
 
   def perturb_gait():
     target[0, state.layout.num_upper] = nan
@@ -75,20 +81,27 @@ def test_graphed_writers_name_every_tensor_they_write(make_env):
     "update": (
       perturb_update,
       partial(state._write_update, None),
-      state._update_writes(),
+      state.buffers.tensors(),
     ),
-    "gait": (perturb_gait, state._write_gait_rewards, state._gait_writes()),
+    "gait": (perturb_gait, state._write_gait_rewards, state.match.tensors()),
     "r_up": (perturb_r_up, r_up._write_reward, r_up._writes()),
   }
+  owners = {
+    "StyleState": state,
+    "StyleState.buffers": state.buffers,
+    "StyleState.buffers.step_state": state.buffers.step_state._asdict(),
+    "StyleState.match": state.match,
+    "style_upper_body": r_up,
+  }
   tensors = {
-    f"{type(owner).__name__}.{name}": t
-    for owner in (state, r_up)
-    for name, t in vars(owner).items()
+    f"{owner}.{name}": t
+    for owner, obj in owners.items()
+    for name, t in (obj if isinstance(obj, dict) else vars(obj)).items()
     if isinstance(t, torch.Tensor)
   }
   for writer, (perturb, write, named) in writers.items():
     env.step(action)  # a new pose
-    assert state.forecast_valid[0]  # (env 1's history keeps the update's NaN)
+    assert state.buffers.forecast_valid[0]  # (env 1's history keeps the update's NaN)
     perturb()
     before = {k: t.clone() for k, t in tensors.items()}
     write()

@@ -32,18 +32,14 @@ Differences from mjlab's `Mjlab-Tracking-Flat-Unitree-G1`, and why:
 - the velocity tasks' reset (standing in the default pose, at rest), not
   BeyondMimic's reference-state initialisation (the clip's state at the
   sampled frame, perturbed): the motion command only picks the frame
-  (`reset_to_clip=False`), so the three tasks share one reset. Started
-  mid-stride at the clip's speed, PPO hardly learned: 512 envs on CPU held
-  38 -> 44 steps per episode over 75 iterations (zero actions: 42); standing,
-  128 envs reach 60 by iteration 3 (results/README, "Tracking"). The
-  velocity command curriculum is dropped: the clip sets the speeds;
+  (`reset_to_clip=False`), so the three tasks share one reset, and PPO, which
+  hardly learns from mid-stride starts, learns from standing ones
+  (results/README.md, "Tracking"). The velocity command curriculum is
+  dropped: the clip sets the speeds;
 - one reward term more, `termination` (mjlab's `is_terminated`, weight
-  -1000, i.e. -20 per fall after mjlab's dt scaling): with the robot started
-  mid-stride, r_loco's positive terms paid almost nothing early while the
-  action-rate penalty cost ~0.12 per step, so PPO learned to fall at once
-  (episodes 38 -> 7 steps in 60 CPU iterations). Standing starts need it
-  too: without it 128 CPU envs went 57 -> 60 -> 20 steps at iterations
-  2 / 8 / 32, with it 58 -> 64 by iteration 39.
+  -1000, i.e. -20 per fall after mjlab's dt scaling): without it, r_loco's
+  positive terms pay too little early against the action-rate penalty, and
+  PPO learns to fall at once (results/README.md, "Tracking").
 - ONNX export as the velocity tasks (policy only), not mjlab's tracking runner
   bundling the reference arrays behind a time-step input.
 As in mjlab, a clip that ends mid-episode is resampled (a new frame, the robot
@@ -67,7 +63,6 @@ from __future__ import annotations
 
 from copy import deepcopy
 from dataclasses import fields
-from pathlib import Path
 
 from mjlab.envs import ManagerBasedRlEnvCfg
 from mjlab.envs.mdp.rewards import is_terminated
@@ -76,48 +71,29 @@ from mjlab.managers.observation_manager import ObservationTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.managers.scene_entity_config import SceneEntityCfg
 from mjlab.tasks.tracking.config.g1.env_cfgs import unitree_g1_flat_tracking_env_cfg
-from rsl_rl.env import VecEnv
 
-from mjlab_psm.mdp.curriculum import style_curriculum
-from mjlab_psm.mdp.tracking import (
+from mjlab_psm.robots import G1
+from mjlab_psm.style.config import PsmStyleCfg
+from mjlab_psm.style.curriculum import style_curriculum
+from mjlab_psm.style.state import TWIST
+from mjlab_psm.tasks.tracking.clip import MOTION
+from mjlab_psm.tasks.tracking.mdp import (
   ClipMotionCommandCfg,
   ClipTwistCommandCfg,
   imitation_upper_body,
   motion_phase,
   reference_joint_pos,
 )
-from mjlab_psm.robots import G1
-from mjlab_psm.tasks.locomotion import (
+from mjlab_psm.tasks.velocity.config.g1.env_cfgs import (
   GAIT_SHAPING_TERMS,
   UPPER_SHAPING_TERMS,
   g1_locomotion_env_cfg,
 )
-from mjlab_psm.tasks.runner import SavesWhenStopped
-from mjlab_psm.tasks.style import PsmStyleCfg
 
-MOTION = "motion"
-"""Name mjlab's train and play scripts look for to treat a task as tracking."""
-TWIST = "twist"
-"""Name the velocity tasks' rewards and `command` observation read."""
 IMITATION = "imitation_upper_body"
 TERMINATION = "termination"
 BODY_TERMS = ("motion_body_pos", "motion_body_ori")
 """G1-Tracking-FullBody's BeyondMimic terms (anchor-relative body poses)."""
-
-
-def tracks_clip(env_cfg: ManagerBasedRlEnvCfg) -> bool:
-  """Whether the config has a motion command that plays a clip file."""
-  return hasattr(env_cfg.commands.get(MOTION), "motion_file")
-
-
-def use_clip(env_cfg: ManagerBasedRlEnvCfg, task: str, clip: Path) -> None:
-  """Point a tracking config's motion command at `clip` (LAFAN1-G1 CSV,
-  BONES-SEED CSV or npz); refuses a task without one and a missing file."""
-  if not tracks_clip(env_cfg):
-    raise ValueError(f"task {task!r} has no motion command: it tracks no clip")
-  if not clip.is_file():
-    raise FileNotFoundError(f"task {task!r}: no such clip {clip}")
-  env_cfg.commands[MOTION].motion_file = str(clip.resolve())
 
 
 def g1_tracking_env_cfg(
@@ -184,23 +160,3 @@ def g1_tracking_env_cfg(
       },
     )
   return cfg
-
-
-class TrackingOnPolicyRunner(SavesWhenStopped):
-  """The velocity tasks' runner (checkpoints, ONNX, no W&B needed), taking the
-  `registry_name` mjlab's train script passes to every tracking task.
-
-  mjlab's tracking runner uses that name only to mark the W&B motion artifact
-  as used by the run; the script itself downloads the motion, so it is dropped.
-  """
-
-  def __init__(
-    self,
-    env: VecEnv,
-    train_cfg: dict,
-    log_dir: str | None = None,
-    device: str = "cpu",
-    registry_name: str | None = None,
-  ):
-    del registry_name
-    super().__init__(env, train_cfg, log_dir, device)

@@ -11,7 +11,7 @@ is valid (25 steps after a reset) an env's ghost is not drawn.
 Off by default: `add_style_ghost(cfg)` adds the term to any config with PSM
 terms, and `mjlab play TASK --style-ghost` does so for a play run
 (`mjlab_psm.mjlab_cli`). StyleState itself is left as it is: the ghost only
-reads its `command`, `forecast_valid`, `joint_ids` and `layout`.
+reads its `command`, `buffers.forecast_valid`, `joint_ids` and `layout`.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from mjlab.entity import Entity
 from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
 from mjlab.utils.lab_api.math import quat_apply, yaw_quat
 
-from mjlab_psm.mdp.style_state import StyleState, StyleStateCfg
+from mjlab_psm.style.state import StyleState, StyleStateCfg
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv, ManagerBasedRlEnvCfg
@@ -93,7 +93,7 @@ class StyleGhost(CommandTerm):
     joint_pos = self.robot.data.joint_pos.clone()
     upper = self.upper_joint_ids
     target = state.command[:, : state.layout.num_upper]
-    valid = state.forecast_valid[:, None]
+    valid = state.buffers.forecast_valid[:, None]
     joint_pos[:, upper] = torch.where(valid, target, joint_pos[:, upper])
     return joint_pos
 
@@ -120,7 +120,7 @@ class StyleGhost(CommandTerm):
     return self._model
 
   def _debug_vis_impl(self, visualizer: DebugVisualizer) -> None:
-    valid = self.state.forecast_valid
+    valid = self.state.buffers.forecast_valid
     for i in visualizer.get_env_indices(self.num_envs):
       if bool(valid[i]):
         visualizer.add_ghost_mesh(

@@ -7,9 +7,9 @@ import torch
 from mjlab.tasks.registry import load_env_cfg
 from mjlab.viewer.native.visualizer import MujocoNativeDebugVisualizer
 
-from mjlab_psm.features.layout import HISTORY_LEN
-from mjlab_psm.mdp.ghost import GHOST, add_style_ghost, with_style_ghost
+from mjlab_psm.constants import HISTORY_LEN
 from mjlab_psm.mjlab_cli import GHOST_FLAG, style_ghost_args
+from mjlab_psm.style.ghost import GHOST, add_style_ghost, with_style_ghost
 
 
 def test_off_by_default_and_only_for_tasks_with_psm_terms():
@@ -55,7 +55,7 @@ def test_ghost_joints_are_the_style_target_at_each_step(env):
   for step in range(HISTORY_LEN + 5):
     env.step(actions)
     joints = ghost.command
-    valid = state.forecast_valid.clone()
+    valid = state.buffers.forecast_valid.clone()
     seen |= set(valid.tolist())
     target = state.command[:, : state.layout.num_upper]
     own = robot.data.joint_pos

@@ -12,10 +12,10 @@ import pytest
 import torch
 from mjlab.utils.lab_api.math import quat_from_matrix
 
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES, HISTORY_LEN
 from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.frames import yaw_frame_twist
-from mjlab_psm.features.gait import GAIT_NAMES, duty_cycle, foot_contact
-from mjlab_psm.features.layout import FPS, HISTORY_LEN
+from mjlab_psm.features.gait import duty_cycle, foot_contact
 from mjlab_psm.features.step import history_step, target_step
 
 STEPS = 70
@@ -26,7 +26,7 @@ ACTION_SCALE = 1.0
 def _record(state) -> dict[str, torch.Tensor]:
   """The poses the update saw, through mjlab's public entity properties."""
   d = state.robot.data
-  feet = state.foot_site_ids
+  feet = state.reads.foot_site_ids
   mat = state._env.sim.data.site_xmat[:, d.indexing.site_ids[feet]]
   return {
     "joint_pos": d.joint_pos[:, state.joint_ids].clone(),
@@ -47,7 +47,7 @@ def _reference(state, seq: list[dict[str, torch.Tensor]]) -> dict[str, torch.Ten
   hist = history_step(
     state.layout, s["joint_pos"], s["root_pos"], s["root_quat"], s["foot_pos_w"], twist
   )
-  contact = foot_contact(s["foot_pos_w"], FPS, state.cfg.contact)
+  contact = foot_contact(s["foot_pos_w"], CONTROL_FPS, state.cfg.contact)
   window = state.cfg.contact.duty_window
   duty = duty_cycle(contact, window)
   last = {k: v[-1] for k, v in s.items()}
@@ -70,7 +70,7 @@ def _reference(state, seq: list[dict[str, torch.Tensor]]) -> dict[str, torch.Ten
     "history": history,
     "contacts": contacts,
     "measured": measured,
-    "cues": command_cues(constant_twist(last["cmd"]), 1.0 / FPS),
+    "cues": command_cues(constant_twist(last["cmd"]), 1.0 / CONTROL_FPS),
     "steps": torch.tensor(len(seq)),
   }
 
@@ -106,10 +106,10 @@ def run(make_env):
       (
         [list(s) for s in seqs],
         {
-          k: getattr(state, k).clone()
+          k: getattr(state.buffers, k).clone()
           for k in ("history", "contacts", "measured", "cues", "steps", "forecast")
         },
-        state.forecast_valid.clone(),
+        state.buffers.forecast_valid.clone(),
       )
     )
   assert auto_resets > 0, "the run should include auto-resets"
@@ -153,7 +153,7 @@ def test_measure_matches_the_update_on_the_same_pose(run):
   for _ in range(3):
     now = state.measure()
     state.compute(dt=state._env.step_dt)
-    torch.testing.assert_close(now, state.measured, atol=0, rtol=0)
+    torch.testing.assert_close(now, state.buffers.measured, atol=0, rtol=0)
 
 
 def test_gait_rewards_are_the_kernel_of_the_measurement(run):
@@ -162,15 +162,15 @@ def test_gait_rewards_are_the_kernel_of_the_measurement(run):
   state = run[0]
   env = state._env
   env.common_step_counter += 1  # a fresh step for the shared measurement
-  assert state.forecast_valid.any()
+  assert state.buffers.forecast_valid.any()
   i_len = state.layout.num_upper + GAIT_NAMES.index("step_length")
-  state.forecast[:, state.cfg.forecast_step, i_len] = float("nan")
-  count = int(state.nonfinite_rewards)
+  state.buffers.forecast[:, state.cfg.forecast_step, i_len] = float("nan")
+  count = int(state.match.nonfinite_rewards)
   measured, target = state.measure(), state.command
   for i, name in enumerate(GAIT_NAMES, start=state.layout.num_upper):
     term = env.reward_manager.get_term_cfg(f"style_{name}")
     got = term.func(env, **term.params)
     r = torch.exp(-((measured[:, i] - target[:, i]) / term.params["sigma"]).square())
-    want = torch.where(state.forecast_valid & torch.isfinite(r), r, 0.0)
+    want = torch.where(state.buffers.forecast_valid & torch.isfinite(r), r, 0.0)
     torch.testing.assert_close(got, want, atol=0, rtol=0, msg=name)
-  assert int(state.nonfinite_rewards) == count + env.num_envs
+  assert int(state.match.nonfinite_rewards) == count + env.num_envs

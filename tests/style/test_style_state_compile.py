@@ -10,7 +10,7 @@ included.
 
 import torch
 
-from mjlab_psm.mdp.rewards import masked_pose_reward
+from mjlab_psm.style.rewards import masked_pose_reward
 
 STEPS = 50
 
@@ -35,12 +35,13 @@ def test_compiled_update_matches_eager(make_env):
   env = make_env("G1-Velocity-PSM", num_envs=3, edit=edit)
   state = env.command_manager.get_term("psm")
   r_up = env.reward_manager.get_term_cfg("style_upper_body").func
-  assert state._advance is not state._advance_eager
+  assert state.fast.advance.func is not state.eager.advance.func
   assert r_up._reward is not masked_pose_reward
   steps, finishes, matches, rewards = [], [], [], []
-  state._advance = _checked(state._advance, state._advance_eager, steps)
-  state._finish = _checked(state._finish, state._finish_eager, finishes)
-  state._match = _checked(state._match, state._match_eager, matches)
+  fast, eager = state.fast, state.eager
+  fast.advance = _checked(fast.advance, eager.advance, steps)
+  fast.finish = _checked(fast.finish, eager.finish, finishes)
+  fast.match = _checked(fast.match, eager.match, matches)
   r_up._reward = _checked(r_up._reward, masked_pose_reward, rewards)
   gen = torch.Generator().manual_seed(0)
   resets = paid = 0
@@ -49,7 +50,7 @@ def test_compiled_update_matches_eager(make_env):
       action = torch.rand(3, env.action_manager.total_action_dim, generator=gen)
       _, _, terminated, truncated, _ = env.step(2.0 * action - 1.0)
       resets += int(terminated.sum() + truncated.sum())
-      paid += int(state.forecast_valid.sum())
+      paid += int(state.buffers.forecast_valid.sum())
   calls = (steps, finishes, matches, rewards)
   assert [len(c) for c in calls] == [STEPS] * 4  # once per step each
   for out, ref in steps + finishes + matches + rewards:

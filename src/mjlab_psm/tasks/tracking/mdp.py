@@ -1,9 +1,8 @@
 """Clip-tracking terms for G1-Tracking: one reference clip, indexed by time.
 
 - `ClipMotionCommandCfg`: mjlab's `MotionCommandCfg`, fed any clip `load_clip`
-  reads. Anything but a 50 Hz tracking npz is converted once with our
-  `write_tracking_npz` into a cache keyed on the file's content, because
-  mjlab's `MotionLoader` reads only npz and plays one frame per control step.
+  reads, through `motion.cache.tracking_npz` (mjlab's `MotionLoader` reads
+  only npz and plays one frame per control step).
 - `ClipTwistCommandCfg`: the velocity command read off the clip, so the
   velocity tasks' rewards and `command` observation work unchanged.
 - `motion_phase`, `reference_joint_pos`: what the actor sees of the clip.
@@ -13,15 +12,10 @@
 
 from __future__ import annotations
 
-import hashlib
-import os
-import zipfile
 from dataclasses import dataclass, replace
 from functools import cached_property
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
 import torch
 from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
@@ -29,49 +23,13 @@ from mjlab.managers.scene_entity_config import SceneEntityCfg
 from mjlab.tasks.tracking.mdp import MotionCommand, MotionCommandCfg
 
 from mjlab_psm.features.offline import command_twist
-from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
+from mjlab_psm.motion.cache import tracking_npz
 from mjlab_psm.motion.clip import Clip
-from mjlab_psm.motion.ingest import CONTROL_FPS
-from mjlab_psm.motion.load import load_clip
-from mjlab_psm.motion.npz import write_tracking_npz
-from mjlab_psm.robots import ROBOTS, RobotSpec
+from mjlab_psm.robots import ROBOTS
+from mjlab_psm.style.kernels import joint_sigmas, pose_kernel
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
-
-
-def default_cache_dir() -> Path:
-  base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-  return Path(base) / "mjlab-psm" / "motions"
-
-
-def tracking_npz(
-  path: str | os.PathLike, robot: RobotSpec, cache_dir: str = ""
-) -> Path:
-  """`path` itself if it is a tracking npz at the control rate, else its
-  conversion under `cache_dir`, named by a hash of the robot and the file's bytes
-  (so an edited clip is converted again, a renamed one is not)."""
-  path = Path(path)
-  if path.suffix.lower() == ".npz" and _npz_fps(path) == CONTROL_FPS:
-    return path
-  digest = hashlib.sha256(robot.name.encode())
-  digest.update(path.read_bytes())
-  out = (
-    Path(cache_dir or default_cache_dir()).expanduser() / f"{digest.hexdigest()}.npz"
-  )
-  if not out.exists():
-    out.parent.mkdir(parents=True, exist_ok=True)
-    write_tracking_npz(load_clip(path, robot), out, robot)
-  return out
-
-
-def _npz_fps(path: Path) -> float | None:
-  """The npz's frame rate; None if unreadable (then `load_clip` says why)."""
-  try:
-    with np.load(path) as data:
-      return float(np.ravel(data["fps"])[0])
-  except (OSError, KeyError, IndexError, ValueError, zipfile.BadZipFile):
-    return None
 
 
 @dataclass(kw_only=True)

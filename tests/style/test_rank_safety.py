@@ -10,7 +10,9 @@ import torch
 
 
 def _tensors(state):
-  return {k: v for k, v in vars(state).items() if isinstance(v, torch.Tensor)}
+  """Every tensor of the state: its own, its buffers' and its match buffers'."""
+  own = {k: v for k, v in vars(state).items() if isinstance(v, torch.Tensor)}
+  return own | state.buffers.named_tensors() | state.match.named_tensors()
 
 
 def test_state_and_predictor_live_on_the_env_device(make_env):
@@ -34,7 +36,7 @@ def test_two_envs_share_no_state(make_env):
   assert sa.predictor is not sb.predictor
   for name, t in _tensors(sa).items():
     assert t.data_ptr() != _tensors(sb)[name].data_ptr(), name
-  before = sb.history.clone()
+  before = sb.buffers.history.clone()
   for _ in range(3):
     a.step(torch.zeros(2, a.action_manager.total_action_dim))
-  assert torch.equal(sb.history, before)
+  assert torch.equal(sb.buffers.history, before)

@@ -4,12 +4,12 @@ import pytest
 import torch
 from mjlab.tasks.registry import load_env_cfg
 
-from mjlab_psm.features.layout import HISTORY_LEN
+from mjlab_psm.constants import HISTORY_LEN
+from mjlab_psm.eval.replay import ClipReplay
 from mjlab_psm.features.offline import command_twist
-from mjlab_psm.mdp.predictor_io import load_style_predictor
-from mjlab_psm.mdp.replay import ClipReplay
 from mjlab_psm.motion import WalkingFilterCfg, load_lafan1_csv, walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.style.predictor_io import load_style_predictor
 
 STYLE_TERMS = ("style_upper_body", "style_step_length", "style_duty_cycle")
 
@@ -45,8 +45,10 @@ def test_style_reward_masked_for_24_steps_then_on(env):
     # The critic reads the target: zero until it is valid, not a forecast of
     # zero-padded history.
     state = env.command_manager.get_term("psm")
-    assert torch.all(state.forecast[~state.forecast_valid] == 0), f"step {step}"
-  assert state.forecast_valid.all() and state.forecast.abs().sum() > 0
+    assert torch.all(state.buffers.forecast[~state.buffers.forecast_valid] == 0), (
+      f"step {step}"
+    )
+  assert state.buffers.forecast_valid.all() and state.buffers.forecast.abs().sum() > 0
 
 
 def test_reset_of_one_env_leaves_others(env):
@@ -55,14 +57,15 @@ def test_reset_of_one_env_leaves_others(env):
     _zero_step(env)
   state = env.command_manager.get_term("psm")
   before = {
-    k: getattr(state, k).clone() for k in ("history", "contacts", "steps", "forecast")
+    k: getattr(state.buffers, k).clone()
+    for k in ("history", "contacts", "steps", "forecast")
   }
   env.reset(env_ids=torch.tensor([0]))
   for k, v in before.items():
-    now = getattr(state, k)
+    now = getattr(state.buffers, k)
     assert torch.equal(now[1:], v[1:]), f"{k} of untouched envs changed"
-  assert state.steps[0] == 1 and not state.forecast_valid[0]
-  assert torch.all(state.history[0, :-1] == 0)
+  assert state.buffers.steps[0] == 1 and not state.buffers.forecast_valid[0]
+  assert torch.all(state.buffers.history[0, :-1] == 0)
 
 
 def test_upper_body_at_forecast_gives_full_reward(env):
@@ -90,12 +93,12 @@ def test_nonfinite_state_is_masked_and_counted(env):
   for _ in range(30):
     _zero_step(env)
   state = env.command_manager.get_term("psm")
-  count = int(state.nonfinite_count)
-  state.history[2, 5, 0] = float("nan")  # still in the window after one roll
+  count = int(state.buffers.nonfinite_count)
+  state.buffers.history[2, 5, 0] = float("nan")  # still in the window after one roll
   _zero_step(env)
-  assert int(state.nonfinite_count) == count + 1
-  assert state.forecast_valid[:2].all() and not state.forecast_valid[2]
-  assert torch.isfinite(state.forecast).all()
+  assert int(state.buffers.nonfinite_count) == count + 1
+  assert state.buffers.forecast_valid[:2].all() and not state.buffers.forecast_valid[2]
+  assert torch.isfinite(state.buffers.forecast).all()
   term = env.reward_manager.get_term_cfg("style_upper_body")
   assert term.func(env, **term.params)[2] == 0
 
@@ -130,7 +133,7 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
         upper = list(state.layout.upper_body_joint_ids)
         q[upper] = default[upper]
       rep.write(t, joint_pos=q)
-      if state.forecast_valid[0]:
+      if state.buffers.forecast_valid[0]:
         rewards.append(term.func(env, **term.params)[0].item())
       command[:] = twist[t]
       state.compute(dt=env.step_dt)
@@ -169,7 +172,7 @@ def test_step_rewards_follow_the_command_and_need_a_fresh_step(env):
   """style_stride / style_step_period: the kernel of the held touchdown
   against the clips' step at the commanded speed; zero for slow commands,
   before the touchdowns they need and for a stale step."""
-  from mjlab_psm.mdp.rewards import HumanSteps, style_step
+  from mjlab_psm.style.rewards import HumanSteps, style_step
 
   state = env.command_manager.get_term("psm")
   twist = env.command_manager.get_term("twist")
@@ -178,7 +181,7 @@ def test_step_rewards_follow_the_command_and_need_a_fresh_step(env):
   twist.vel_command_b[:] = 0.0
   twist.vel_command_b[:, 0] = speed
   stride, period = steps.targets(speed)
-  held = state.step_state
+  held = state.buffers.step_state
   held.stride[:] = stride + torch.tensor([0.0, 0.2, 0.0])
   held.period[:] = period
   held.count[:] = 2.0
@@ -207,11 +210,13 @@ def test_half_precision_predictor_stays_close_to_float32(make_env):
   for _ in range(HISTORY_LEN + 2):
     _zero_step(env)
   state = env.command_manager.get_term("psm")
-  assert state.forecast.dtype == torch.float32 and state.forecast_valid.all()
+  assert (
+    state.buffers.forecast.dtype == torch.float32 and state.buffers.forecast_valid.all()
+  )
   exact = load_style_predictor("", state.layout, "cpu")
   with torch.no_grad():
-    reference = exact(state.history, state.cues)
-  diff = (state.forecast - reference).abs().max().item()
+    reference = exact(state.buffers.history, state.buffers.cues)
+  diff = (state.buffers.forecast - reference).abs().max().item()
   assert 0 < diff < 0.02, f"float16 forecast differs by {diff}"
 
 

@@ -1,4 +1,6 @@
-"""The locomotion MDP shared by G1-Velocity-Vanilla, G1-Velocity-PSM and G1-Tracking.
+"""G1-Velocity-Vanilla and G1-Velocity-PSM: one locomotion MDP, style or not.
+
+The locomotion MDP (`g1_locomotion_env_cfg`), which G1-Tracking shares too,
 
 Starts from mjlab's stock `Mjlab-Velocity-Flat-Unitree-G1` config and changes:
 - actor observes foot contacts too (the stock task gives them to the critic
@@ -27,11 +29,11 @@ from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.tasks.velocity import mdp as vel_mdp
 from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
 
-from mjlab_psm.mdp.locomotion import root_height_l2
 from mjlab_psm.robots import G1
+from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
+from mjlab_psm.tasks.velocity.mdp import root_height_l2
 
-UPPER_BODY = "(waist_.*|.*_shoulder_.*|.*_elbow_.*|.*_wrist_.*)"
-LEGS = ".*_(hip|knee|ankle)_.*"
+LEGS = tuple(j for j in G1.joint_names if j not in G1.upper_body_joints)
 GAIT_SHAPING_TERMS = ("foot_clearance", "foot_swing_height")
 UPPER_SHAPING_TERMS = ("pose_upper",)
 
@@ -45,7 +47,7 @@ def g1_locomotion_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
 
   split_posture(cfg)
   cfg.rewards["root_height"] = RewardTermCfg(
-    func=root_height_l2, weight=-10.0, params={"target_height": 0.76}
+    func=root_height_l2, weight=-10.0, params={"target_height": G1.walking_height}
   )
   return cfg
 
@@ -58,19 +60,37 @@ def split_posture(cfg: ManagerBasedRlEnvCfg) -> None:
   pose = cfg.rewards["pose"]
   n_up, n_all = len(G1.upper_body_joints), len(G1.joint_names)
   upper = deepcopy(pose)
-  _restrict_posture(upper, UPPER_BODY, pose.weight * n_up / n_all)
+  _restrict_posture(upper, G1.upper_body_joints, pose.weight * n_up / n_all)
   _restrict_posture(pose, LEGS, pose.weight * (n_all - n_up) / n_all)
   cfg.rewards["pose_upper"] = upper
 
 
-def _restrict_posture(term: RewardTermCfg, joints: str, weight: float) -> None:
+def _restrict_posture(
+  term: RewardTermCfg, joints: tuple[str, ...], weight: float
+) -> None:
   """Limit mjlab's posture term to `joints`, keeping only the stds that apply."""
-  names = [n for n in G1.joint_names if re.fullmatch(joints, n)]
   term.weight = weight
-  term.params["asset_cfg"].joint_names = (joints,)
+  term.params["asset_cfg"].joint_names = joints
   for key in ("std_standing", "std_walking", "std_running"):
     term.params[key] = {
       pat: std
       for pat, std in term.params[key].items()
-      if any(re.fullmatch(pat, n) for n in names)
+      if any(re.fullmatch(pat, n) for n in joints)
     }
+
+
+def g1_vanilla_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
+  return g1_locomotion_env_cfg(play=play)
+
+
+def g1_psm_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
+  cfg = g1_locomotion_env_cfg(play=play)
+  add_psm_style(
+    cfg,
+    PsmStyleCfg(
+      upper_shaping_terms=UPPER_SHAPING_TERMS, gait_shaping_terms=GAIT_SHAPING_TERMS
+    ),
+  )
+  if play:
+    cfg.curriculum.pop("style", None)
+  return cfg

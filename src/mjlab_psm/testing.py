@@ -1,4 +1,5 @@
-"""Synthetic predictor datasets with a real gait structure and exact mirror symmetry.
+"""Test and benchmark helpers: synthetic predictor datasets with a real gait
+structure and exact mirror symmetry (no clips, no mjlab).
 
 Tests and benchmarks need data in the documented layout without the motion
 pipeline. Every channel is a smooth function of a gait phase and the velocity
@@ -12,36 +13,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjlab_psm.predictor.dataset import GAIT_DESCRIPTORS
+from mjlab_psm.constants import FOOT_CHANNELS, GAIT_NAMES, TWIST_CHANNELS
+from mjlab_psm.robots import G1
 
-_LEG = ("hip_pitch", "hip_roll", "hip_yaw", "knee")
-_ARM = (
-  "shoulder_pitch",
-  "shoulder_roll",
-  "shoulder_yaw",
-  "elbow",
-  "wrist_roll",
-  "wrist_pitch",
-  "wrist_yaw",
-)
-HISTORY_NAMES = (
-  tuple(f"left_{p}_joint" for p in _LEG)
-  + tuple(f"right_{p}_joint" for p in _LEG)
-  + ("left_foot_x", "left_foot_y", "left_foot_z")
-  + ("right_foot_x", "right_foot_y", "right_foot_z")
-  + ("root_vx", "root_vy", "root_wz")
-)
+HISTORY_NAMES = G1.history_joints + FOOT_CHANNELS + TWIST_CHANNELS
 COMMAND_OFFSETS = (0, 2, 4, 6, 8, 10)
 """Control steps ahead at which the command block samples the velocity command."""
 COMMAND_NAMES = tuple(
   f"cmd_{a}_t{k}" for k in COMMAND_OFFSETS for a in ("vx", "vy", "wz")
 )
-TARGET_NAMES = (
-  ("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint")
-  + tuple(f"left_{p}_joint" for p in _ARM)
-  + tuple(f"right_{p}_joint" for p in _ARM)
-  + GAIT_DESCRIPTORS
-)
+TARGET_NAMES = G1.upper_body_joints + GAIT_NAMES
 _OFFSETS = {
   "left_foot_y": 0.12,
   "left_foot_z": -0.72,

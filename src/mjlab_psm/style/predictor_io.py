@@ -2,26 +2,16 @@
 
 from __future__ import annotations
 
-from importlib.resources import files
-from pathlib import Path
-
 import torch
 
-from mjlab_psm.features.layout import (
-  FEATURE_VERSION,
-  FPS,
+from mjlab_psm.constants import (
+  CONTROL_FPS,
   HISTORY_LEN,
   HORIZON,
-  FeatureLayout,
+  bundled_predictor_path,
 )
+from mjlab_psm.features.layout import FEATURE_VERSION, FeatureLayout
 from mjlab_psm.predictor import PredictorFileError, load_predictor
-
-BUNDLED_PREDICTOR = "predictor_g1.pt"
-"""Trained by this project on LAFAN1-G1 walking (see its model card beside it)."""
-
-
-def bundled_predictor_path() -> Path:
-  return Path(str(files("mjlab_psm") / "assets" / BUNDLED_PREDICTOR))
 
 
 def load_style_predictor(
@@ -35,7 +25,7 @@ def load_style_predictor(
     expected_command_names=layout.command_names,
     history_len=HISTORY_LEN,
     horizon=HORIZON,
-    fps=FPS,
+    fps=CONTROL_FPS,
     device=device,
   )
   version = loaded.metadata.get("feature_version")

@@ -16,11 +16,12 @@ from typing import TYPE_CHECKING, Literal
 import torch
 from mjlab.managers.reward_manager import RewardTermCfg
 
-from mjlab_psm.features.gait import GAIT_NAMES
-from mjlab_psm.features.layout import FPS
-from mjlab_psm.mdp.cuda_graph import GraphedStep
-from mjlab_psm.mdp.kernels import joint_sigmas, pose_kernel
-from mjlab_psm.mdp.style_state import StyleState, index_or_slice
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
+from mjlab_psm.style.cuda_graph import GraphedStep
+from mjlab_psm.style.kernels import joint_sigmas, pose_kernel
+from mjlab_psm.style.reads import index_or_slice
+from mjlab_psm.style.state import StyleState
+from mjlab_psm.style.update import compiled
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
@@ -61,7 +62,9 @@ class style_upper_body:
       [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
     )
     self.reward = torch.zeros(env.num_envs, device=env.device)
-    self._reward = state.compiled(masked_pose_reward)
+    self._reward = (
+      compiled(masked_pose_reward) if state.cfg.compile else masked_pose_reward
+    )
     self._write: Callable[[], None] = self._write_reward
     if state.cfg.cuda_graph:
       self._write = GraphedStep(self._write_reward, self._writes())
@@ -75,15 +78,15 @@ class style_upper_body:
 
   def _writes(self) -> tuple[torch.Tensor, ...]:
     """Every tensor `_write_reward` writes."""
-    return self.reward, self.state.nonfinite_rewards
+    return self.reward, self.state.match.nonfinite_rewards
 
   def _write_reward(self) -> None:
     state = self.state
     q = state.robot.data.joint_pos[:, self.upper_ids]
     target = state.command[:, : state.layout.num_upper]
-    reward, nan = self._reward(q, target, self.sigma, state.forecast_valid)
+    reward, nan = self._reward(q, target, self.sigma, state.buffers.forecast_valid)
     self.reward.copy_(reward)
-    state.nonfinite_rewards += nan
+    state.match.nonfinite_rewards += nan
 
 
 class style_gait:
@@ -122,12 +125,10 @@ class style_gait:
 
 @dataclass(frozen=True)
 class HumanSteps:
-  """The clips' steps as functions of planar speed v (m/s): a median stride
-  and period per 0.1 m/s, fitted by a line over 0.2-1.2 m/s on the training
-  clips (held-out subject left out). `results/step_targets.py` refits them
-  with the current touchdown rule; its lines stay within 2 mm and 0.02 s of
-  these over the range (results/README, "A reward that prefers the human
-  gait")."""
+  """The clips' steps as functions of planar speed v (m/s): lines through
+  the median stride and period per 0.1 m/s over 0.2-1.2 m/s of the training
+  clips (held-out subject left out), as `results/step_targets.py` fits them
+  (results/README.md, "A reward that prefers the human gait")."""
 
   stride_at_rest: float = 0.184
   stride_per_speed: float = 0.341
@@ -168,7 +169,7 @@ def style_step(
   cmd = env.command_manager.get_command(state.cfg.twist_command_name)
   speed = torch.linalg.norm(cmd[:, :2], dim=-1)
   stride, period = steps.targets(speed)
-  held = state.step_state
+  held = state.buffers.step_state
   value, target = (
     (held.stride, stride) if quantity == "stride" else (held.period, period)
   )
@@ -176,6 +177,6 @@ def style_step(
   ok = (
     (speed > steps.speed_range[0])
     & (held.count >= needed)
-    & (held.age <= steps.max_age_s * FPS)
+    & (held.age <= steps.max_age_s * CONTROL_FPS)
   )
   return torch.where(ok, torch.exp(-((value - target) / sigma).square()), 0.0)

@@ -21,20 +21,25 @@ from mjlab.managers.observation_manager import ObservationTermCfg
 from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.tasks.velocity import mdp as vel_mdp
 
-from mjlab_psm.features.gait import GAIT_NAMES
-from mjlab_psm.mdp.curriculum import style_curriculum
-from mjlab_psm.mdp.rewards import HumanSteps, style_gait, style_step, style_upper_body
-from mjlab_psm.mdp.style_state import StyleStateCfg
+from mjlab_psm.constants import GAIT_NAMES
+from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.robots import ROBOTS
+from mjlab_psm.style.curriculum import style_curriculum
+from mjlab_psm.style.predictor_io import load_style_predictor
+from mjlab_psm.style.rewards import HumanSteps, style_gait, style_step, style_upper_body
+from mjlab_psm.style.state import TWIST, StyleStateCfg
 
 STATE = "psm"
 """Name of the StyleState command term."""
+STYLE_TARGET = "style_target"
+"""Name of the critic's observation of the style target (`critic_sees_target`)."""
 
 
 @dataclass
 class PsmStyleCfg:
   predictor_path: str = ""
   """TorchScript predictor; empty: the bundled one."""
-  twist_command_name: str = "twist"
+  twist_command_name: str = TWIST
   upper_weight: float = 1.5
   upper_sigma: dict[str, float] = field(
     default_factory=lambda: {
@@ -131,7 +136,7 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
     )
     gait_terms.append(term)
   if style.critic_sees_target:
-    cfg.observations["critic"].terms["style_target"] = ObservationTermCfg(
+    cfg.observations["critic"].terms[STYLE_TARGET] = ObservationTermCfg(
       func=vel_mdp.generated_commands, params={"command_name": STATE}
     )
   cfg.curriculum["style"] = CurriculumTermCfg(
@@ -185,10 +190,16 @@ def _check_fits(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg) -> None:
 
 
 def use_predictor(env_cfg: ManagerBasedRlEnvCfg, task: str, predictor: Path) -> None:
-  """Give a PSM config's StyleState the frozen predictor at `predictor`;
-  refuses a task without style terms and a missing file."""
+  """Give a PSM config's StyleState the frozen predictor at `predictor`, loaded
+  once as the env will load it: a task without style terms, a missing file
+  and a predictor that does not fit the task are refused before any env is
+  built."""
   if STATE not in env_cfg.commands:
     raise ValueError(f"--predictor: task {task!r} has no PSM style terms")
   if not predictor.is_file():
     raise FileNotFoundError(f"--predictor {predictor}: no such file")
-  env_cfg.commands[STATE].predictor_path = str(predictor.resolve())
+  state = env_cfg.commands[STATE]
+  state.predictor_path = str(predictor.resolve())
+  load_style_predictor(
+    state.predictor_path, FeatureLayout.from_robot(ROBOTS[state.robot]), "cpu"
+  )

@@ -1,0 +1,1 @@
+"""G1-Velocity-Vanilla and G1-Velocity-PSM."""
