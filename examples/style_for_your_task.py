@@ -20,7 +20,7 @@ from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
 from mjlab.tasks.velocity.config.g1.rl_cfg import unitree_g1_ppo_runner_cfg
 from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
-from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
+from mjlab_psm.style import PsmStyleCfg, add_psm_style
 from mjlab_psm.tasks.velocity.config.g1.env_cfgs import (
   UPPER_SHAPING_TERMS,
   split_posture,
