@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Literal
 
 import tyro
 
+from mjlab_psm.constants import PredictorFormat
 from mjlab_psm.notices import torchscript_notices_hidden
 
 if TYPE_CHECKING:
@@ -130,13 +131,14 @@ class Train:
   overrides use `mjlab train TASK --env....`)."""
 
 
-def _use_device(device: str) -> None:
+def _use_device(device: str) -> str:
   """Hide the GPUs for a CPU run (before torch or Warp sees them); refuse a
   CUDA device that is not there rather than silently run on the CPU. Every
-  command with --device calls it before it writes anything."""
+  command with --device calls it before it writes anything. Returns the torch
+  device the envs and policies take ('cuda' is GPU 0)."""
   if device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
-    return
+    return device
   import torch
 
   try:
@@ -146,7 +148,7 @@ def _use_device(device: str) -> None:
       f"--device {device}: not a torch device (cpu, cuda, cuda:1)"
     ) from None
   if wanted.type != "cuda":
-    return
+    return device
   if not torch.cuda.is_available():
     raise ValueError(
       f"--device {device}: torch sees no CUDA GPU here; use --device cpu"
@@ -155,6 +157,7 @@ def _use_device(device: str) -> None:
     raise ValueError(
       f"--device {device}: torch sees {torch.cuda.device_count()} CUDA GPU(s) here"
     )
+  return "cuda:0" if device == "cuda" else device
 
 
 def train_config(args: Train) -> TrainConfig:
@@ -298,7 +301,7 @@ class PredictorTrain:
   resume_from: Annotated[Path | None, tyro.conf.arg(aliases=("--resume",))] = None
   """Checkpoint to continue from (same data and split), as `train
   --resume-from` does for policies."""
-  file_format: Literal["torchscript", "state_dict"] = "torchscript"
+  file_format: PredictorFormat = "torchscript"
   """predictor.pt as TorchScript (loads with plain `torch.jit.load`) or as a
   state dict (loads with `mjlab_psm.predictor.load_predictor`, no TorchScript)."""
 
@@ -426,7 +429,7 @@ class Eval:
 
 
 def eval_policies(args: Eval) -> None:
-  _use_device(args.device)
+  device = _use_device(args.device)
   from mjlab_psm.eval.protocol import ProtocolCfg
   from mjlab_psm.eval.run import run_report
 
@@ -444,7 +447,7 @@ def eval_policies(args: Eval) -> None:
     clip_names=args.clip_names,
     max_windows=args.max_windows,
     scripted=args.scripted,
-    device="cuda:0" if args.device == "cuda" else args.device,
+    device=device,
     num_envs=args.num_envs,
     seed=args.seed,
   )
@@ -484,7 +487,7 @@ class RewardBalance:
 
 
 def reward_balance(args: RewardBalance) -> None:
-  _use_device(args.device)
+  device = _use_device(args.device)
   import json
 
   from mjlab_psm.eval.balance import (
@@ -508,7 +511,6 @@ def reward_balance(args: RewardBalance) -> None:
     args.kinds,
     args.clearance if args.cleared else None,
   )
-  device = "cuda:0" if args.device == "cuda" else args.device
   result = balance(args.task, schedules, clips, policy, device)
   result["clips"] = list(clips)
   result["cleared"] = args.clearance if args.cleared else None
@@ -571,7 +573,7 @@ class Render:
 
 
 def render(args: Render) -> None:
-  _use_device(args.device)
+  device = _use_device(args.device)
   # mujoco refuses a bad MUJOCO_GL when it loads: load it first (with mjlab's
   # Linux default), so that this is said in one line, not in a task import.
   if sys.platform.startswith("linux"):
@@ -606,7 +608,7 @@ def render(args: Render) -> None:
     window=args.window,
     kind=args.kind,
     pushes=args.pushes,
-    device="cuda:0" if args.device == "cuda" else args.device,
+    device=device,
     seed=args.seed,
   )
   print("wrote " + ", ".join(str(p) for p in paths))

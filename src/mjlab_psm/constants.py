@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from importlib.resources import files
 from pathlib import Path
+from typing import Literal
 
 CONTROL_FPS = 50.0
 """mjlab's env step rate (decimation 4 x 5 ms): clips, features and the
@@ -32,16 +33,10 @@ GAIT_NAMES = (
 """The gait descriptors, the last 8 target channels in this order
 (`features.gait` says how each is measured)."""
 
-GAIT_UNITS = {
-  "step_length": "m",
-  "step_width": "m",
-  "left_foot_pitch": "rad",
-  "right_foot_pitch": "rad",
-  "left_foot_yaw": "rad",
-  "right_foot_yaw": "rad",
-  "root_height": "m",
-  "duty_cycle": "fraction",
-}
+GAIT_UNITS = dict(
+  zip(GAIT_NAMES, ("m", "m", "rad", "rad", "rad", "rad", "m", "fraction"), strict=True)
+)
+"""Unit of each gait descriptor, by name."""
 
 FOOT_CHANNELS = tuple(f"{side}_foot_{a}" for side in ("left", "right") for a in "xyz")
 """History channels of the sole positions in the root's yaw frame (m)."""
@@ -51,6 +46,9 @@ TWIST_CHANNELS = ("root_vx", "root_vy", "root_wz")
 
 STD_FLOOR = 1e-3
 """Floor on a channel's normalisation std, so constant channels do not blow up."""
+
+PredictorFormat = Literal["torchscript", "state_dict"]
+"""The predictor file formats `predictor.export_predictor` writes."""
 
 BUNDLED_PREDICTOR = "predictor_g1.pt"
 """Trained by this project on LAFAN1-G1 walking (its model card lies beside it)."""

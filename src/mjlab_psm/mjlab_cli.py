@@ -9,7 +9,7 @@ where torch sees no CUDA device; here it trains on the CPU instead when no
 `--gpu-ids` is given (`play` picks the CPU itself).
 
 `mjlab play TASK --style-ghost ...` (a task with PSM terms) also draws the
-style target as a translucent ghost robot beside the robot (`mdp.ghost`).
+style target as a translucent ghost robot beside the robot (`style.ghost`).
 """
 
 from __future__ import annotations

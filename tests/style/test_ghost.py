@@ -44,7 +44,7 @@ def test_ghost_joints_are_the_style_target_at_each_step(env):
   ghost = env.command_manager.get_term(GHOST)
   state = env.command_manager.get_term("psm")
   robot = env.scene["robot"]
-  upper = ghost.upper_joint_ids
+  upper = ghost.state.reads.upper_joint_ids
   lower = sorted(set(range(robot.num_joints)) - set(upper))
   model = env.sim.mj_model
   scene = mujoco.MjvScene(model, maxgeom=1000)

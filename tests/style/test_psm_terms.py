@@ -75,7 +75,7 @@ def test_upper_body_at_forecast_gives_full_reward(env):
   state = env.command_manager.get_term("psm")
   robot = state.robot
   q = robot.data.joint_pos.clone()
-  upper = [state.joint_ids[i] for i in state.layout.upper_body_joint_ids]
+  upper = [state.reads.joint_ids[i] for i in state.layout.upper_body_joint_ids]
   q[:, upper] = state.command[:, : state.layout.num_upper]
   robot.write_joint_state_to_sim(q, torch.zeros_like(q))
   env.sim.forward()
@@ -122,7 +122,7 @@ def test_kinematic_replay_scores_mocap_above_frozen_arms(shared_clips_dir, make_
   rep = ClipReplay(env, seg, G1)
   twist = command_twist(seg)
   command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
-  default = state.robot.data.default_joint_pos[0, state.joint_ids]
+  default = state.robot.data.default_joint_pos[0, state.reads.joint_ids]
   means = {}
   for mode in ("mocap", "frozen"):
     state.reset(torch.arange(1))

@@ -29,7 +29,7 @@ def _record(state) -> dict[str, torch.Tensor]:
   feet = state.reads.foot_site_ids
   mat = state._env.sim.data.site_xmat[:, d.indexing.site_ids[feet]]
   return {
-    "joint_pos": d.joint_pos[:, state.joint_ids].clone(),
+    "joint_pos": d.joint_pos[:, state.reads.joint_ids].clone(),
     "root_pos": d.root_link_pos_w.clone(),
     "root_quat": d.root_link_quat_w.clone(),
     "foot_pos_w": d.site_pos_w[:, feet].clone(),

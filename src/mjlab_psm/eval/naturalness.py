@@ -69,28 +69,36 @@ ARM_LEG = (
 
 def touchdowns(flags: np.ndarray) -> np.ndarray:
   """Frames at which one foot's (T,) contact flags touch down (module doc)."""
-  one = torch.from_numpy(np.asarray(flags, dtype=bool)[:, None])
-  return np.flatnonzero(touchdown_flags(one)[:, 0].numpy())
+  return feet_touchdowns(np.asarray(flags)[:, None])[0]
 
 
-def step_frequency(contact: np.ndarray, fps: float = CONTROL_FPS) -> float:
-  """Touchdowns per second per foot (Hz), mean of the feet, from (T, 2) flags."""
+def feet_touchdowns(contact: np.ndarray) -> list[np.ndarray]:
+  """Each foot's touchdown frames, from (T, F) contact flags."""
+  flags = touchdown_flags(torch.from_numpy(np.asarray(contact, dtype=bool)))
+  return [np.flatnonzero(column) for column in flags.numpy().T]
+
+
+def step_frequency(
+  feet: list[np.ndarray], num_frames: int, fps: float = CONTROL_FPS
+) -> float:
+  """Touchdowns per second per foot (Hz), mean of the feet, from each foot's
+  touchdown frames (`feet_touchdowns`) in a window of `num_frames`."""
   rates = []
-  for foot in range(2):
-    td = touchdowns(contact[:, foot])
+  for td in feet:
     if len(td) >= 2:
       rates.append((len(td) - 1) * fps / (td[-1] - td[0]))
     else:
-      rates.append(len(td) * fps / len(contact))
+      rates.append(len(td) * fps / num_frames)
   return float(np.mean(rates))
 
 
 def step_length(
-  target: np.ndarray, contact: np.ndarray, robot: RobotSpec = G1
+  target: np.ndarray, feet: list[np.ndarray], robot: RobotSpec = G1
 ) -> float:
-  """Mean `step_length` descriptor (m) of (T, 25) features at the touchdowns."""
+  """Mean `step_length` descriptor (m) of (T, 25) features at the touchdowns
+  of every foot (`feet_touchdowns`)."""
   column = FeatureLayout.from_robot(robot).target_names.index("step_length")
-  frames = np.concatenate([touchdowns(contact[:, foot]) for foot in range(2)])
+  frames = np.concatenate(feet)
   return float(target[frames, column].mean()) if frames.size else float("nan")
 
 
@@ -134,9 +142,10 @@ def naturalness(
   """`NATURALNESS` of one trajectory: (T, J) joints, (T, 2) contacts, (T, 25)
   target features (module doc)."""
   contact = np.asarray(contact, dtype=bool)
+  feet = feet_touchdowns(contact)
   out = {
-    "step_frequency": step_frequency(contact, fps),
-    "step_length": step_length(target, contact, robot),
+    "step_frequency": step_frequency(feet, len(contact), fps),
+    "step_length": step_length(target, feet, robot),
     "double_support": double_support(contact),
   }
   for side, shoulder, hip in ARM_LEG:

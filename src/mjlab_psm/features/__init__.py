@@ -5,6 +5,7 @@
 import mjlab  # noqa: F401, I001
 
 
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES, HISTORY_LEN, HORIZON
 from mjlab_psm.features.command import (
   LOOKAHEADS,
   command_cues,
@@ -17,9 +18,7 @@ from mjlab_psm.features.gait import (
   foot_contact,
   gait_descriptors,
 )
-from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.features.layout import FEATURE_VERSION, FeatureLayout
-from mjlab_psm.constants import CONTROL_FPS, HISTORY_LEN, HORIZON
 from mjlab_psm.features.mirror import Mirror
 from mjlab_psm.features.step import history_step, target_step
 

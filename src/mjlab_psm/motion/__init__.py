@@ -5,10 +5,10 @@
 import mjlab  # noqa: F401, I001
 
 
+from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.bones_seed import load_bones_seed_csv, write_bones_seed_csv
 from mjlab_psm.motion.clip import Clip, ClipError, require_length, validate_clip
 from mjlab_psm.motion.ingest import kinematics_for
-from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.kinematics import ClipKinematics, RobotKinematics
 from mjlab_psm.motion.lafan import load_lafan1_csv
 from mjlab_psm.motion.load import load_clip, load_clips

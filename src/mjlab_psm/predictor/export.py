@@ -21,11 +21,12 @@ from collections.abc import Mapping
 from dataclasses import asdict
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, get_args
 
 import torch
 
 from mjlab_psm import __version__
+from mjlab_psm.constants import PredictorFormat
 from mjlab_psm.notices import torchscript_notices_hidden
 from mjlab_psm.predictor.dataset import PredictorDataset
 from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
@@ -34,8 +35,6 @@ FORMAT_VERSION = 1
 METADATA_FILE = "metadata.json"
 STATE_DICT_FORMAT = "mjlab-psm predictor state dict"
 """The "format" entry of a state-dict file: it tells it from other torch.save files."""
-
-FileFormat = Literal["torchscript", "state_dict"]
 
 
 def predictor_metadata(
@@ -78,11 +77,11 @@ def export_predictor(
   model: MotionPredictor,
   path: str | Path,
   metadata: Mapping[str, Any],
-  file_format: FileFormat = "torchscript",
+  file_format: PredictorFormat = "torchscript",
 ) -> Path:
   """Write `model` with `metadata` to `path` (atomically): scripted, or as a
   state dict that loads without TorchScript."""
-  if file_format not in ("torchscript", "state_dict"):
+  if file_format not in get_args(PredictorFormat):
     raise ValueError(f"unknown predictor file format {file_format!r}")
   path = Path(path)
   module = copy.deepcopy(model).cpu().eval().requires_grad_(False)

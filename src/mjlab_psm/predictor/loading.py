@@ -18,13 +18,13 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from mjlab_psm.constants import PredictorFormat
 from mjlab_psm.notices import torchscript_notices_hidden
 from mjlab_psm.predictor.dataset import MirrorTable
 from mjlab_psm.predictor.export import (
   FORMAT_VERSION,
   METADATA_FILE,
   STATE_DICT_FORMAT,
-  FileFormat,
 )
 from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
 
@@ -168,7 +168,7 @@ def load_predictor(
   return loaded
 
 
-def file_format(path: str | Path) -> FileFormat:
+def file_format(path: str | Path) -> PredictorFormat:
   """The format of an exported predictor file, from its entries: both formats
   are torch's zip archives, and only TorchScript's holds code."""
   path = Path(path)

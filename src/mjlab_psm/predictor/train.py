@@ -17,6 +17,7 @@ from typing import Any
 import torch
 from tqdm import tqdm
 
+from mjlab_psm.constants import PredictorFormat
 from mjlab_psm.predictor.calibration import calibration_summary, fit_calibration
 from mjlab_psm.predictor.card import write_model_card
 from mjlab_psm.predictor.dataset import (
@@ -27,11 +28,7 @@ from mjlab_psm.predictor.dataset import (
   split_by_clip,
 )
 from mjlab_psm.predictor.evaluate import evaluate_predictor
-from mjlab_psm.predictor.export import (
-  FileFormat,
-  export_predictor,
-  predictor_metadata,
-)
+from mjlab_psm.predictor.export import export_predictor, predictor_metadata
 from mjlab_psm.predictor.loading import LoadedPredictor
 from mjlab_psm.predictor.losses import LossWeights, PredictorLoss
 from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
@@ -253,7 +250,7 @@ def train(
   model_cfg: PredictorConfig | None = None,
   resume: str | Path | None = None,
   progress: bool = True,
-  file_format: FileFormat = "torchscript",
+  file_format: PredictorFormat = "torchscript",
 ) -> TrainResult:
   """Train on `data` (an .npz path or loaded dataset) and export into `out_dir`.
 

@@ -54,6 +54,11 @@ class RobotSpec:
   """Of `clearance_joints`, those that move a limb away from the body
   (shoulder roll): cheaper to move, so an arm clears the hip and keeps its swing."""
 
+  @property
+  def lower_body_joints(self) -> tuple[str, ...]:
+    """The joints outside `upper_body_joints` (the legs), in simulator order."""
+    return tuple(j for j in self.joint_names if j not in self.upper_body_joints)
+
   def index(self, names: tuple[str, ...]) -> list[int]:
     """Indices of `names` within `joint_names`; raises on unknown names."""
     missing = [n for n in names if n not in self.joint_names]

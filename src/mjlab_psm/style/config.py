@@ -38,7 +38,7 @@ STYLE_TARGET = "style_target"
 @dataclass
 class PsmStyleCfg:
   predictor_path: str = ""
-  """TorchScript predictor; empty: the bundled one."""
+  """Predictor file (`predictor train`'s predictor.pt); empty: the bundled one."""
   twist_command_name: str = TWIST
   upper_weight: float = 1.5
   upper_sigma: dict[str, float] = field(

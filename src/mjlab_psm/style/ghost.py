@@ -11,7 +11,8 @@ is valid (25 steps after a reset) an env's ghost is not drawn.
 Off by default: `add_style_ghost(cfg)` adds the term to any config with PSM
 terms, and `mjlab play TASK --style-ghost` does so for a play run
 (`mjlab_psm.mjlab_cli`). StyleState itself is left as it is: the ghost only
-reads its `command`, `buffers.forecast_valid`, `joint_ids` and `layout`.
+reads its `command`, `buffers.forecast_valid`, `reads.upper_joint_ids` and
+`layout`.
 """
 
 from __future__ import annotations
@@ -80,18 +81,12 @@ class StyleGhost(CommandTerm):
     return self._state
 
   @property
-  def upper_joint_ids(self) -> list[int]:
-    """The entity's indices of the upper-body joints, in target order."""
-    state = self.state
-    return [int(state.joint_ids[i]) for i in state.layout.upper_body_joint_ids]
-
-  @property
   def command(self) -> torch.Tensor:
     """(N, J) the ghost's joint angles, the entity's joint order: the robot's,
     the upper body's replaced by the target where a forecast is valid."""
     state = self.state
     joint_pos = self.robot.data.joint_pos.clone()
-    upper = self.upper_joint_ids
+    upper = state.reads.upper_joint_ids
     target = state.command[:, : state.layout.num_upper]
     valid = state.buffers.forecast_valid[:, None]
     joint_pos[:, upper] = torch.where(valid, target, joint_pos[:, upper])

@@ -17,7 +17,8 @@ from mjlab_psm.predictor import PredictorFileError, load_predictor
 def load_style_predictor(
   path: str, layout: FeatureLayout, device: str
 ) -> torch.nn.Module:
-  """The TorchScript module, refused with a clear error if it does not fit."""
+  """The predictor module (TorchScript or rebuilt from a state dict), refused
+  with a clear error if it does not fit."""
   loaded = load_predictor(
     path or bundled_predictor_path(),
     expected_history_names=layout.history_names,

@@ -24,7 +24,11 @@ class PoseReads:
 
   def __init__(self, robot: Entity, spec: RobotSpec, device: str):
     self.joint_ids = robot.find_joints(spec.joint_names, preserve_order=True)[0]
-    """The spec's joints in the entity's joint order."""
+    """The entity's index of each of the spec's joints, in spec order."""
+    self.upper_joint_ids = [
+      int(self.joint_ids[i]) for i in spec.index(spec.upper_body_joints)
+    ]
+    """The entity's index of each upper-body joint, in the targets' order."""
     self.foot_site_ids = robot.find_sites(spec.foot_sites, preserve_order=True)[0]
     """The spec's (left, right) sole sites in the entity's site order."""
     indexing, model = robot.indexing, robot.data.model

@@ -58,13 +58,9 @@ class style_upper_body:
     sigma = joint_sigmas(cfg.params["sigma"], names)
     self.state = state
     self.sigma = torch.tensor(sigma, device=env.device)
-    self.upper_ids = index_or_slice(
-      [state.joint_ids[i] for i in state.layout.upper_body_joint_ids], env.device
-    )
+    self.upper_ids = index_or_slice(state.reads.upper_joint_ids, env.device)
     self.reward = torch.zeros(env.num_envs, device=env.device)
-    self._reward = (
-      compiled(masked_pose_reward) if state.cfg.compile else masked_pose_reward
-    )
+    self._reward = compiled(masked_pose_reward, state.cfg.compile)
     self._write: Callable[[], None] = self._write_reward
     if state.cfg.cuda_graph:
       self._write = GraphedStep(self._write_reward, self._writes())

@@ -62,7 +62,7 @@ class StyleStateCfg(CommandTermCfg):
   twist_command_name: str = TWIST
   """The velocity command term the predictor is conditioned on."""
   predictor_path: str = ""
-  """TorchScript predictor; empty: the bundled G1 predictor."""
+  """Predictor file (`export_predictor`'s); empty: the bundled G1 predictor."""
   robot: str = "unitree_g1"
   """Key of the robot spec in `mjlab_psm.robots.ROBOTS`."""
   forecast_step: int = 0
@@ -110,7 +110,6 @@ class StyleState(CommandTerm):
     self.layout = FeatureLayout.from_robot(spec)
     self.robot: Entity = env.scene[cfg.entity_name]
     self.reads = PoseReads(self.robot, spec, self.device)
-    self.joint_ids = self.reads.joint_ids
     self._predictor_dtype = getattr(torch, cfg.predictor_dtype)
     self.predictor = load_style_predictor(
       cfg.predictor_path, self.layout, self.device

@@ -64,18 +64,18 @@ class StepFunctions:
 
   @staticmethod
   def bind(layout: FeatureLayout, rule: ContactRule, compile: bool) -> StepFunctions:
-    fast = compiled if compile else (lambda fn: fn)
     return StepFunctions(
-      advance=partial(fast(advance), layout, rule),
-      measure=partial(fast(measure_now), layout, rule),
-      match=partial(fast(match_now), layout, rule),
-      finish=partial(fast(finish_step), layout.num_upper),
+      advance=partial(compiled(advance, compile), layout, rule),
+      measure=partial(compiled(measure_now, compile), layout, rule),
+      match=partial(compiled(match_now, compile), layout, rule),
+      finish=partial(compiled(finish_step, compile), layout.num_upper),
     )
 
 
-def compiled(fn: Callable) -> Callable:
-  """`fn` through `torch.compile`, for the all-env batch's static shapes."""
-  return torch.compile(fn, dynamic=False)
+def compiled(fn: Callable, enabled: bool = True) -> Callable:
+  """`fn` through `torch.compile` (the all-env batch's static shapes) if
+  `enabled`, else `fn` itself."""
+  return torch.compile(fn, dynamic=False) if enabled else fn
 
 
 def measure_now(

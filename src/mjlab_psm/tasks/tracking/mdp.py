@@ -27,6 +27,7 @@ from mjlab_psm.motion.cache import tracking_npz
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.robots import ROBOTS
 from mjlab_psm.style.kernels import joint_sigmas, pose_kernel
+from mjlab_psm.tasks.tracking.clip import MOTION
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
@@ -84,7 +85,7 @@ class ClipTwistCommandCfg(CommandTermCfg):
   """A velocity command (vx, vy, wz) that follows the reference clip."""
 
   resampling_time_range: tuple[float, float] = (1.0e9, 1.0e9)
-  motion_command_name: str = "motion"
+  motion_command_name: str = MOTION
 
   def build(self, env: ManagerBasedRlEnv) -> ClipTwistCommand:
     return ClipTwistCommand(self, env)

@@ -116,8 +116,7 @@ def g1_tracking_env_cfg(
   cfg.curriculum.pop("command_vel", None)
 
   upper = SceneEntityCfg("robot", joint_names=G1.upper_body_joints, preserve_order=True)
-  lower_joints = [j for j in G1.joint_names if j not in G1.upper_body_joints]
-  lower = SceneEntityCfg("robot", joint_names=lower_joints, preserve_order=True)
+  lower = SceneEntityCfg("robot", joint_names=G1.lower_body_joints, preserve_order=True)
   references = {"reference_upper_body": upper} | (
     {"reference_lower_body": lower} if full_body else {}
   )

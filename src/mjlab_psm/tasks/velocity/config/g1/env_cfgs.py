@@ -1,8 +1,7 @@
 """G1-Velocity-Vanilla and G1-Velocity-PSM: one locomotion MDP, style or not.
 
-The locomotion MDP (`g1_locomotion_env_cfg`), which G1-Tracking shares too,
-
-Starts from mjlab's stock `Mjlab-Velocity-Flat-Unitree-G1` config and changes:
+The locomotion MDP (`g1_locomotion_env_cfg`, which G1-Tracking shares too)
+starts from mjlab's stock `Mjlab-Velocity-Flat-Unitree-G1` config and changes:
 - actor observes foot contacts too (the stock task gives them to the critic
   only); no phase clock, no predictor output, so the deployed interface is
   vanilla RL's;
@@ -33,7 +32,6 @@ from mjlab_psm.robots import G1
 from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
 from mjlab_psm.tasks.velocity.mdp import root_height_l2
 
-LEGS = tuple(j for j in G1.joint_names if j not in G1.upper_body_joints)
 GAIT_SHAPING_TERMS = ("foot_clearance", "foot_swing_height")
 UPPER_SHAPING_TERMS = ("pose_upper",)
 
@@ -61,7 +59,7 @@ def split_posture(cfg: ManagerBasedRlEnvCfg) -> None:
   n_up, n_all = len(G1.upper_body_joints), len(G1.joint_names)
   upper = deepcopy(pose)
   _restrict_posture(upper, G1.upper_body_joints, pose.weight * n_up / n_all)
-  _restrict_posture(pose, LEGS, pose.weight * (n_all - n_up) / n_all)
+  _restrict_posture(pose, G1.lower_body_joints, pose.weight * (n_all - n_up) / n_all)
   cfg.rewards["pose_upper"] = upper
 
 
