@@ -6,11 +6,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from mjlab_psm.inputs import ClipError
 from mjlab_psm.robots import RobotSpec
 
-
-class ClipError(ValueError):
-  """Bad motion input; the message names the file (and row or column)."""
+__all__ = ["Clip", "ClipError", "require_length", "validate_clip"]
 
 
 @dataclass(frozen=True)

@@ -6,13 +6,13 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
+from mjlab_psm.inputs import CLIP_SUFFIXES as SUFFIXES
+from mjlab_psm.inputs import csv_clip_format
 from mjlab_psm.motion.bones_seed import load_bones_seed_csv
 from mjlab_psm.motion.clip import Clip, ClipError
 from mjlab_psm.motion.lafan import load_lafan1_csv
 from mjlab_psm.motion.npz import load_tracking_npz
 from mjlab_psm.robots import G1, RobotSpec
-
-SUFFIXES = (".csv", ".npz")
 
 
 def load_clip(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
@@ -22,7 +22,7 @@ def load_clip(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
   if suffix == ".npz":
     return load_tracking_npz(path, robot)
   if suffix == ".csv":
-    if _has_header(path):
+    if csv_clip_format(path, robot) == "bones_seed":
       return load_bones_seed_csv(path, robot)
     return load_lafan1_csv(path, robot)
   raise ClipError(f"{path}: unknown motion format {suffix!r}, expected {SUFFIXES}")
@@ -60,15 +60,3 @@ def load_clips(
     for p in paths
     if (not names or p.stem in names) and p.stem not in exclude
   ]
-
-
-def _has_header(path: Path) -> bool:
-  """A header's first cell is a name; a data row's is a number."""
-  with open(path, encoding="utf-8-sig", errors="replace") as f:
-    first = next((line for line in f if line.strip()), "")
-  cell = first.split(",")[0].strip()
-  try:
-    float(cell)
-  except ValueError:
-    return bool(cell)
-  return False
