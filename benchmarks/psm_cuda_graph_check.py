@@ -114,14 +114,14 @@ def main() -> None:
   update, gait = state.buffers.named_tensors(), state.match.named_tensors()
   state._write_all = checked(
     state._write_all,
-    eager(state, partial(state._write_update, None), fast=state.eager),
+    eager(state, partial(state._write_update, None), all_envs=state.some_envs),
     tuple(update.values()),
     tuple(update),
     worst,
   )
   state._write_gait = checked(
     state._write_gait,
-    eager(state, state._write_gait_rewards, fast=state.eager),
+    eager(state, state._write_gait_rewards, all_envs=state.some_envs),
     tuple(gait.values()),
     tuple(gait),
     worst,

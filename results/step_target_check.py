@@ -8,7 +8,7 @@ recorded every step. Over the window (warm-up left out) the table gives:
   clip's measured separation;
 - the step rewards' targets (`HumanSteps` at the commanded speed: the stride
   and period of a touchdown) against the robot's touchdowns and the clip's
-  over the same frames (`features.steps`).
+  over the same frames (`features.touchdowns`).
 The ratios are target / clip: what share of the human step the target asks
 for while the robot shuffles.
 

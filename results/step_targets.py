@@ -2,7 +2,7 @@
 
 Every touchdown in the walking segments of the training clips (the held-out
 subject left out) gives a stride along the clip's smoothed direction of
-travel and the period since the previous touchdown (`features.steps`, the
+travel and the period since the previous touchdown (`features.touchdowns`, the
 rule the step rewards use online). Their medians per 0.1 m/s of commanded
 speed are fitted by a line over 0.2-1.2 m/s; the held-out clips are printed
 beside the fit.

@@ -21,7 +21,8 @@ from mjlab_psm.eval.naturalness import (
 )
 from mjlab_psm.features.gait import ContactRule, duty_cycle, foot_contact
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.step import target_step
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.vectors import target_step
 from mjlab_psm.robots import G1
 
 YAW = np.radians(30.0)
@@ -66,14 +67,15 @@ def gait(freq, step, duty, arm, arm_lag_deg, seconds=10.0):
   f32 = {"dtype": torch.float32}
   pos = torch.tensor(foot_pos, **f32)
   contact = foot_contact(pos, CONTROL_FPS, ContactRule())
+  pose = BodyPose(
+    joint_pos=torch.tensor(joints, **f32),
+    root_pos=torch.tensor(root_pos, **f32),
+    root_quat=torch.tensor(root_quat, **f32),
+    foot_pos_w=pos,
+    foot_quat_w=torch.tensor(root_quat, **f32)[:, None].expand(-1, 2, -1),
+  )
   target = target_step(
-    FeatureLayout.from_robot(G1),
-    torch.tensor(joints, **f32),
-    torch.tensor(root_pos, **f32),
-    torch.tensor(root_quat, **f32),
-    pos,
-    torch.tensor(root_quat, **f32)[:, None].expand(-1, 2, -1),
-    duty_cycle(contact, ContactRule().duty_window),
+    FeatureLayout.from_robot(G1), pose, duty_cycle(contact, ContactRule().duty_window)
   )
   return joints, contact.numpy(), target.numpy().astype(np.float64)
 

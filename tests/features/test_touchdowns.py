@@ -4,7 +4,7 @@ import math
 
 import torch
 
-from mjlab_psm.features.steps import (
+from mjlab_psm.features.touchdowns import (
   MIN_SWING,
   StepState,
   held_steps,

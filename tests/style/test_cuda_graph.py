@@ -13,7 +13,7 @@ import torch
 from torch.utils._python_dispatch import TorchDispatchMode
 from torch.utils._pytree import tree_flatten
 
-from mjlab_psm.features.steps import MIN_SWING
+from mjlab_psm.features.touchdowns import MIN_SWING
 from mjlab_psm.style.cuda_graph import GraphedStep
 
 

@@ -35,10 +35,10 @@ def test_compiled_update_matches_eager(make_env):
   env = make_env("G1-Velocity-PSM", num_envs=3, edit=edit)
   state = env.command_manager.get_term("psm")
   r_up = env.reward_manager.get_term_cfg("style_upper_body").func
-  assert state.fast.advance.func is not state.eager.advance.func
+  assert state.all_envs.advance.func is not state.some_envs.advance.func
   assert r_up._reward is not masked_pose_reward
   steps, finishes, matches, rewards = [], [], [], []
-  fast, eager = state.fast, state.eager
+  fast, eager = state.all_envs, state.some_envs
   fast.advance = _checked(fast.advance, eager.advance, steps)
   fast.finish = _checked(fast.finish, eager.finish, finishes)
   fast.match = _checked(fast.match, eager.match, matches)

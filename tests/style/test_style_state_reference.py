@@ -16,7 +16,8 @@ from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES, HISTORY_LEN
 from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import duty_cycle, foot_contact
-from mjlab_psm.features.step import history_step, target_step
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.vectors import history_step, target_step
 
 STEPS = 70
 EXPLICIT_RESET_AT = 40
@@ -44,21 +45,14 @@ def _reference(state, seq: list[dict[str, torch.Tensor]]) -> dict[str, torch.Ten
   """One env's state after the poses `seq` (oldest first) since its reset."""
   s = {k: torch.stack([r[k] for r in seq]) for k in seq[0]}
   twist = yaw_frame_twist(s["root_quat"], s["lin_vel"], s["ang_vel"])
-  hist = history_step(
-    state.layout, s["joint_pos"], s["root_pos"], s["root_quat"], s["foot_pos_w"], twist
-  )
+  poses = BodyPose(*(s[k] for k in BodyPose._fields))
+  hist = history_step(state.layout, poses, twist)
   contact = foot_contact(s["foot_pos_w"], CONTROL_FPS, state.cfg.contact)
   window = state.cfg.contact.duty_window
   duty = duty_cycle(contact, window)
   last = {k: v[-1] for k, v in s.items()}
   measured = target_step(
-    state.layout,
-    last["joint_pos"],
-    last["root_pos"],
-    last["root_quat"],
-    last["foot_pos_w"],
-    last["foot_quat_w"],
-    duty[-1],
+    state.layout, BodyPose(*(last[k] for k in BodyPose._fields)), duty[-1]
   )
   history = torch.zeros(HISTORY_LEN, hist.shape[-1])
   n = min(len(seq), HISTORY_LEN)

@@ -5,7 +5,7 @@ arrays of one trajectory at `CONTROL_FPS`: joint angles (T, J) in robot-spec ord
 the features' kinematic contact flags (T, 2) (left, right; `foot_contact`
 with `ContactRule`, on sole-site positions) and the (T, 25) target features.
 
-- touchdown: the step rewards' rule (`features.steps.touchdown`): a rising
+- touchdown: the step rewards' rule (`features.touchdowns.touchdown`): a rising
   contact flag after at least `MIN_SWING` frames out of contact; the
   window's first frame is never one.
 - step_frequency (Hz): touchdowns per second of one foot, as the inverse of
@@ -43,7 +43,7 @@ from scipy.signal import hilbert
 
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.steps import touchdown_flags
+from mjlab_psm.features.touchdowns import touchdown_flags
 from mjlab_psm.robots import G1, RobotSpec
 
 NATURALNESS = (

@@ -20,7 +20,8 @@ from mjlab_psm.features.gait import (
 )
 from mjlab_psm.features.layout import FEATURE_VERSION, FeatureLayout
 from mjlab_psm.features.mirror import Mirror
-from mjlab_psm.features.step import history_step, target_step
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.vectors import history_step, target_step
 
 __all__ = [
   "FEATURE_VERSION",
@@ -29,6 +30,7 @@ __all__ = [
   "HISTORY_LEN",
   "HORIZON",
   "LOOKAHEADS",
+  "BodyPose",
   "ContactRule",
   "FeatureLayout",
   "Mirror",

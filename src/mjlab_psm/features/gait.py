@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import torch
 
 from mjlab_psm.features.frames import wrap_to_pi, x_axis
+from mjlab_psm.features.pose import BodyPose
 
 
 @dataclass(frozen=True)
@@ -61,19 +62,14 @@ def duty_cycle(contact: torch.Tensor, window: int) -> torch.Tensor:
   return (total - shifted) / count
 
 
-def gait_descriptors(
-  root_pos: torch.Tensor,
-  root_quat: torch.Tensor,
-  foot_pos_w: torch.Tensor,
-  foot_quat_w: torch.Tensor,
-  duty: torch.Tensor,
-) -> torch.Tensor:
-  """Descriptors (..., 8) from root (..., 3|4), feet (..., 2, 3|4) and duty (...,).
+def gait_descriptors(pose: BodyPose, duty: torch.Tensor) -> torch.Tensor:
+  """Descriptors (..., 8) from the root and soles of `pose` and the duty (...,).
 
   Root and feet go through one batched x-axis rotation, and both separations
   through one product, so a simulator step issues few small ops.
   """
-  x = x_axis(torch.cat([root_quat.unsqueeze(-2), foot_quat_w], dim=-2))
+  root_pos, root_quat, foot_pos_w = pose.root_pos, pose.root_quat, pose.foot_pos_w
+  x = x_axis(torch.cat([root_quat.unsqueeze(-2), pose.foot_quat_w], dim=-2))
   yaw = torch.atan2(x[..., 1], x[..., 0])  # (..., 3): root, left, right
   c, s = torch.cos(yaw[..., 0]), torch.sin(yaw[..., 0])
   axes = torch.stack([c, s, -s, c], dim=-1).unflatten(-1, (2, 2))  # h, l = z x h

@@ -12,8 +12,9 @@ from mjlab_psm.features.command import command_cues, future_twists, smooth_twist
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import ContactRule, duty_cycle, foot_contact
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.step import history_step, target_step
-from mjlab_psm.features.steps import StepState, held_steps, travel_direction
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.touchdowns import StepState, held_steps, travel_direction
+from mjlab_psm.features.vectors import history_step, target_step
 from mjlab_psm.motion.clip import Clip
 from mjlab_psm.motion.kinematics import ClipKinematics
 
@@ -66,20 +67,22 @@ def clip_features(
 ) -> ClipFeatures:
   rule = rule or ContactRule()
   f32 = torch.float32
-  root_pos = torch.as_tensor(clip.root_pos, dtype=f32)
-  root_quat = torch.as_tensor(clip.root_quat, dtype=f32)
-  joints = torch.as_tensor(clip.joint_pos, dtype=f32)
-  foot_pos = torch.as_tensor(kin.foot_pos_w, dtype=f32)
-  foot_quat = torch.as_tensor(kin.foot_quat_w, dtype=f32)
+  pose = BodyPose(
+    joint_pos=torch.as_tensor(clip.joint_pos, dtype=f32),
+    root_pos=torch.as_tensor(clip.root_pos, dtype=f32),
+    root_quat=torch.as_tensor(clip.root_quat, dtype=f32),
+    foot_pos_w=torch.as_tensor(kin.foot_pos_w, dtype=f32),
+    foot_quat_w=torch.as_tensor(kin.foot_quat_w, dtype=f32),
+  )
   twist = root_twist(clip)
-  contact = foot_contact(foot_pos, clip.fps, rule)
+  contact = foot_contact(pose.foot_pos_w, clip.fps, rule)
   duty = duty_cycle(contact, rule.duty_window)
   dt = 1.0 / clip.fps
   command = command_cues(future_twists(smooth_twist(twist, SMOOTH_WINDOW)), dt)
   return ClipFeatures(
-    history=history_step(layout, joints, root_pos, root_quat, foot_pos, twist),
+    history=history_step(layout, pose, twist),
     command=command,
-    target=target_step(layout, joints, root_pos, root_quat, foot_pos, foot_quat, duty),
+    target=target_step(layout, pose, duty),
     contact=contact,
   )
 
@@ -87,7 +90,7 @@ def clip_features(
 def clip_steps(
   clip: Clip, kin: ClipKinematics, rule: ContactRule | None = None
 ) -> StepState:
-  """The touchdown state after each frame of `clip` (`features.steps`), the
+  """The touchdown state after each frame of `clip` (`features.touchdowns`), the
   travel direction being its command twist's, as the style state's online."""
   foot_pos = torch.as_tensor(kin.foot_pos_w, dtype=torch.float32)
   return held_steps(

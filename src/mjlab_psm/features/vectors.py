@@ -9,6 +9,7 @@ import torch
 from mjlab_psm.features.frames import points_in_root_frame
 from mjlab_psm.features.gait import gait_descriptors
 from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.features.pose import BodyPose
 
 
 def _columns(x: torch.Tensor, ids: tuple[int, ...]) -> list[torch.Tensor]:
@@ -25,32 +26,19 @@ def _columns(x: torch.Tensor, ids: tuple[int, ...]) -> list[torch.Tensor]:
 
 
 def history_step(
-  layout: FeatureLayout,
-  joint_pos: torch.Tensor,
-  root_pos: torch.Tensor,
-  root_quat: torch.Tensor,
-  foot_pos_w: torch.Tensor,
-  twist: torch.Tensor,
+  layout: FeatureLayout, pose: BodyPose, twist: torch.Tensor
 ) -> torch.Tensor:
-  """(..., 17): history joints, sole positions in the root frame, yaw-frame twist.
-
-  `joint_pos` is (..., J) in robot order; `twist` is `yaw_frame_twist(...)`.
-  """
-  feet = points_in_root_frame(root_pos, root_quat, foot_pos_w)
-  joints = _columns(joint_pos, layout.history_joint_ids)
+  """(..., 17): history joints, sole positions in the root frame, yaw-frame twist
+  (`twist` is `yaw_frame_twist(...)`)."""
+  feet = points_in_root_frame(pose.root_pos, pose.root_quat, pose.foot_pos_w)
+  joints = _columns(pose.joint_pos, layout.history_joint_ids)
   return torch.cat([*joints, feet.flatten(-2), twist], dim=-1)
 
 
 def target_step(
-  layout: FeatureLayout,
-  joint_pos: torch.Tensor,
-  root_pos: torch.Tensor,
-  root_quat: torch.Tensor,
-  foot_pos_w: torch.Tensor,
-  foot_quat_w: torch.Tensor,
-  duty: torch.Tensor,
+  layout: FeatureLayout, pose: BodyPose, duty: torch.Tensor
 ) -> torch.Tensor:
   """(..., 25): upper-body joint angles, then the 8 gait descriptors."""
-  upper = _columns(joint_pos, layout.upper_body_joint_ids)
-  gait = gait_descriptors(root_pos, root_quat, foot_pos_w, foot_quat_w, duty)
+  upper = _columns(pose.joint_pos, layout.upper_body_joint_ids)
+  gait = gait_descriptors(pose, duty)
   return torch.cat([*upper, gait], dim=-1)

@@ -1,7 +1,7 @@
 """Take a clip's arms out of the robot's body, moving them as little as possible.
 
 Human arms swing close to the hips, and a retargeted clip often puts the G1's
-wrists inside its hip links (in 17-79 % of the shared clips' walking frames).
+wrists inside its hip links (results/README.md, "Feasible targets", counts them).
 Such a pose is one the simulator pushes apart and r_loco's self-collision term
 charges, so no policy can reach it, and a predictor trained on it learns a
 target the robot must not match. `clear_self_contacts` keeps every pair of the

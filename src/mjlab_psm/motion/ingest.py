@@ -21,7 +21,7 @@ from mjlab_psm.robots import RobotSpec
 
 @lru_cache(maxsize=None)
 def kinematics_for(robot: RobotSpec) -> RobotKinematics:
-  """One compiled model per robot: building it costs ~0.1 s per call otherwise."""
+  """One compiled model per robot, rather than one built per call."""
   return RobotKinematics(robot)
 
 

@@ -14,9 +14,9 @@ crouched walks, pauses and floor work too. A frame is walking when
 
 Runs of walking frames shorter than `min_duration_s` are dropped.
 
-Defaults come from the LAFAN1 G1 walks (default height 0.78 m): upright walking
-holds the root at 0.74-0.79 m and dips to ~0.68 m, crouched walks sit at
-0.60-0.66 m and below; 0.88 x 0.78 = 0.686 m splits the two.
+Defaults come from the LAFAN1 G1 walks: 0.88 of the G1's default height splits
+their upright walking, whose root dips only a little below it, from their
+crouched walks, which sit lower.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ import torch
 
 from mjlab_psm.constants import GAIT_NAMES, HISTORY_LEN, HORIZON
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.steps import StepState
+from mjlab_psm.features.touchdowns import StepState
 
 
 class TensorFields:
@@ -62,7 +62,7 @@ class StyleBuffers(TensorFields):
   nonfinite_count: torch.Tensor
   """() forecasts discarded because the predictor's input or output was NaN/inf."""
   step_state: StepState
-  """Stride, period and age of the latest touchdown (`features.steps`)."""
+  """Stride, period and age of the latest touchdown (`features.touchdowns`)."""
 
   @staticmethod
   def zeros(

@@ -5,8 +5,7 @@ hundreds of small kernels, each costing a launch that dwarfs its work. A CUDA
 graph records them once and replays them with one launch. The step reads and
 writes its tensors where they live (the simulator's arrays, which mjlab keeps
 in place for its own graph, and the state's buffers), so a replay needs no
-copy of arguments in or results out: those copies were a third of what the
-graphs left outside them.
+copy of arguments in or results out (benchmarks/README.md has the timings).
 """
 
 from __future__ import annotations

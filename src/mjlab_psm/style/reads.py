@@ -13,6 +13,7 @@ import torch
 from mjlab.entity import Entity
 from mjlab.utils.lab_api.math import quat_from_matrix
 
+from mjlab_psm.features.pose import BodyPose
 from mjlab_psm.robots import RobotSpec
 
 if TYPE_CHECKING:
@@ -41,19 +42,19 @@ class PoseReads:
     """Sole sites unrotated on their bodies (G1): the body quaternion is the foot's."""
     self._foot_bodies = index_or_slice(model.site_bodyid[sites].tolist(), device)
 
-  def __call__(self, sim: Simulation, ids) -> dict[str, torch.Tensor]:
+  def __call__(self, sim: Simulation, ids) -> BodyPose:
     data = sim.data
     if self._feet_on_bodies:
       foot_quat = data.xquat[ids][:, self._foot_bodies]
     else:
       foot_quat = quat_from_matrix(data.site_xmat[ids][:, self._sites])
-    return {
-      "joint_pos": data.qpos[ids][:, self._qpos],
-      "root_pos": data.xpos[ids][:, self._root],
-      "root_quat": data.xquat[ids][:, self._root],
-      "foot_pos_w": data.site_xpos[ids][:, self._sites],
-      "foot_quat_w": foot_quat,
-    }
+    return BodyPose(
+      joint_pos=data.qpos[ids][:, self._qpos],
+      root_pos=data.xpos[ids][:, self._root],
+      root_quat=data.xquat[ids][:, self._root],
+      foot_pos_w=data.site_xpos[ids][:, self._sites],
+      foot_quat_w=foot_quat,
+    )
 
 
 def index_or_slice(ids: list[int], device: str) -> slice | torch.Tensor:

@@ -10,7 +10,7 @@ Per step it rolls the 25-step history of lower-body state and the contact
 window, measures the target vector (upper-body joints, gait descriptors) with
 the same feature code used on clips, integrates the velocity command into the
 18 command cues, and queries the frozen predictor once for all envs. It also
-holds the stride and period of the latest touchdown (`features.steps`, the
+holds the stride and period of the latest touchdown (`features.touchdowns`, the
 travel direction being the commanded one), which the step rewards read.
 
 The parts: named buffers (`buffers`), simulator reads (`reads`), the pure step
@@ -31,7 +31,8 @@ from mjlab.managers.command_manager import CommandTerm, CommandTermCfg
 from mjlab_psm.constants import CONTROL_FPS, HORIZON
 from mjlab_psm.features.gait import ContactRule
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.steps import (
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.touchdowns import (
   StepState,
   lead_along,
   step_events,
@@ -43,7 +44,7 @@ from mjlab_psm.style.cuda_graph import GraphedStep
 from mjlab_psm.style.metrics import episode_metrics
 from mjlab_psm.style.predictor_io import load_style_predictor
 from mjlab_psm.style.reads import PoseReads
-from mjlab_psm.style.update import Advanced, Finished, StepFunctions
+from mjlab_psm.style.update import FeatureUpdate, ForecastUpdate, StepFunctions
 
 if TYPE_CHECKING:
   from mjlab.envs import ManagerBasedRlEnv
@@ -68,9 +69,9 @@ class StyleStateCfg(CommandTermCfg):
   forecast_step: int = 0
   """Which forecast step (0 = the next control step) is the style target."""
   predictor_dtype: Literal["float32", "float16"] = "float32"
-  """Precision of the predictor query: float16 runs cuDNN's GRU several times
-  faster at ~1e-3 rad forecast error (benchmarks/README.md); state, rewards
-  and the finiteness checks stay float32."""
+  """Precision of the predictor query: float16 runs cuDNN's faster GRU at a small
+  forecast error (both in benchmarks/README.md); state, rewards and the
+  finiteness checks stay float32."""
   contact: ContactRule = field(default_factory=ContactRule)
   compile: bool = False
   """Run the per-step feature code, the checks after the predictor query and
@@ -123,10 +124,11 @@ class StyleState(CommandTerm):
     )
     """Kernel width per target column, set by the `style_gait` terms (inf: none)."""
     self._matched_at = -1
-    self.fast = StepFunctions.bind(self.layout, cfg.contact, cfg.compile)
-    """The all-env per-step calls (compiled with `cfg.compile`)."""
-    self.eager = StepFunctions.bind(self.layout, cfg.contact, False)
-    """A reset's update (some envs): no recompiling per batch size."""
+    self.all_envs = StepFunctions.bind(self.layout, cfg.contact, cfg.compile)
+    """The step functions of the all-env per-step call (compiled with `cfg.compile`)."""
+    self.some_envs = StepFunctions.bind(self.layout, cfg.contact, False)
+    """The step functions of a reset's update (some envs), never compiled: no
+    recompiling per batch size."""
     self._write_all: Callable[[], None] = partial(self._write_update, None)
     self._write_gait: Callable[[], None] = self._write_gait_rewards
     if cfg.cuda_graph:
@@ -148,7 +150,7 @@ class StyleState(CommandTerm):
     Reward terms run before the state advances, so they measure the present
     from the current pose plus the stored contact window.
     """
-    return self.fast.measure(*self._present())[0]
+    return self.all_envs.measure(*self._present())[0]
 
   def gait_rewards(self) -> torch.Tensor:
     """(N, 25) exp(-((b - bhat) / sigma)^2) of the present against the style
@@ -164,7 +166,7 @@ class StyleState(CommandTerm):
     return self.match.gait_rewards
 
   def _write_gait_rewards(self) -> None:
-    rewards, nan_count = self.fast.match(
+    rewards, nan_count = self.all_envs.match(
       self._present(), self.command, self.buffers.forecast_valid, self.gait_sigma
     )
     self.match.gait_rewards.copy_(rewards)
@@ -199,15 +201,15 @@ class StyleState(CommandTerm):
     """Advance the buffers of `env_ids` (None: all) in place."""
     # `x[...]` is one alias op where `x[:]` takes a slice and a stride op.
     ids = ... if env_ids is None else env_ids
-    b, k = self.buffers, self.reads(self._env.sim, ids)
+    b, pose = self.buffers, self.reads(self._env.sim, ids)
     d = self.robot.data
     cmd = self._env.command_manager.get_command(self.cfg.twist_command_name)
     # The per-step call (all envs) may run compiled or graphed; a scoped one
     # runs eagerly: no recompiling or recording per batch size.
-    fns = self.fast if env_ids is None else self.eager
+    fns = self.all_envs if env_ids is None else self.some_envs
     first = b.steps[ids] == 0
     advance_args = (
-      k,
+      pose,
       d.root_link_lin_vel_w[ids],
       d.root_link_ang_vel_w[ids],
       cmd[ids, :3],
@@ -224,18 +226,18 @@ class StyleState(CommandTerm):
     b.steps[ids] = done.steps
     b.forecast[ids] = done.forecast
     b.forecast_valid[ids] = done.forecast_valid
-    b.prev_foot_pos[ids] = k["foot_pos_w"]
+    b.prev_foot_pos[ids] = pose.foot_pos_w
     b.err_sum[ids] += done.error_row
     b.err_steps[ids] += done.error_seen
     b.nonfinite_count += done.nonfinite
-    self._advance_steps(ids, k, cmd[ids], first)
+    self._advance_steps(ids, pose, cmd[ids], first)
 
-  def _advance_steps(self, ids, k: dict, cmd: torch.Tensor, first: torch.Tensor):
+  def _advance_steps(self, ids, pose: BodyPose, cmd: torch.Tensor, first: torch.Tensor):
     """Touchdowns of this step into `step_state`, in place. At an env's first
     step after a reset its feet have no earlier flag: nothing lands."""
     held, window = self.buffers.step_state, self.buffers.contacts[ids]
     before = torch.where(first[:, None], window[:, -1], window[:, -2])
-    lead = lead_along(k["root_quat"], k["foot_pos_w"], travel_direction(cmd))
+    lead = lead_along(pose.root_quat, pose.foot_pos_w, travel_direction(cmd))
     state = StepState(*(buf[ids] for buf in held))
     new = step_events(state, before, window[:, -1], lead, CONTROL_FPS)
     for buf, value in zip(held, new, strict=True):
@@ -247,7 +249,7 @@ class StyleState(CommandTerm):
     advance_args: tuple,
     target: torch.Tensor,
     valid: torch.Tensor,
-  ) -> tuple[Advanced, Finished]:
+  ) -> tuple[FeatureUpdate, ForecastUpdate]:
     """One control step, pure (so that it may be graphed): `fns.advance`, one
     batched predictor query on its history and cues, and `fns.finish` on the
     query's output (`target` and `valid`: the last forecast, to score)."""

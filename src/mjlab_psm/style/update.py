@@ -20,11 +20,13 @@ from mjlab_psm.features.command import command_cues, constant_twist
 from mjlab_psm.features.frames import yaw_frame_twist
 from mjlab_psm.features.gait import ContactRule, foot_contact
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.step import history_step, target_step
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.vectors import history_step, target_step
 
 
-class Advanced(NamedTuple):
-  """The buffers `advance` computes, named as in `StyleBuffers`."""
+class FeatureUpdate(NamedTuple):
+  """A step's new features, before the predictor query (`advance`): history,
+  measurement, contact window and command cues, named as in `StyleBuffers`."""
 
   history: torch.Tensor
   measured: torch.Tensor
@@ -32,8 +34,9 @@ class Advanced(NamedTuple):
   cues: torch.Tensor
 
 
-class Finished(NamedTuple):
-  """What `finish_step` computes after the predictor query."""
+class ForecastUpdate(NamedTuple):
+  """The checked forecast and the last one's score, after the predictor query
+  (`finish_step`)."""
 
   steps: torch.Tensor
   """Steps recorded after this one."""
@@ -57,10 +60,10 @@ class StepFunctions:
   one frame, recompiled per function with dynamic shapes).
   """
 
-  advance: Callable[..., Advanced]
+  advance: Callable[..., FeatureUpdate]
   measure: Callable[..., tuple[torch.Tensor, torch.Tensor]]
   match: Callable[..., tuple[torch.Tensor, torch.Tensor]]
-  finish: Callable[..., Finished]
+  finish: Callable[..., ForecastUpdate]
 
   @staticmethod
   def bind(layout: FeatureLayout, rule: ContactRule, compile: bool) -> StepFunctions:
@@ -81,24 +84,24 @@ def compiled(fn: Callable, enabled: bool = True) -> Callable:
 def measure_now(
   layout: FeatureLayout,
   rule: ContactRule,
-  k: dict[str, torch.Tensor],
+  pose: BodyPose,
   contacts: torch.Tensor,
   prev_foot_pos: torch.Tensor,
   steps: torch.Tensor,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-  """(target vector, contact window ending now) of the pose `k` (`PoseReads`).
+  """(target vector, contact window ending now) of `pose` (`PoseReads`).
 
   `contacts`, `prev_foot_pos` and `steps` are the state before this step; at
   a sequence's first step (steps 0) the foot counts as not moving.
   """
-  foot = k["foot_pos_w"]
+  foot = pose.foot_pos_w
   prev = torch.where((steps == 0)[:, None, None], foot, prev_foot_pos)
   contact = foot_contact(torch.stack([prev, foot], dim=1), CONTROL_FPS, rule)[:, -1]
   window = torch.cat([contacts[:, 1:], contact[:, None]], dim=1)
   # Double-support share of the recorded part of the window.
   double = (window[..., 0] & window[..., 1]).float().sum(-1)
   duty = double / torch.clamp(steps + 1, max=window.shape[1])
-  return target_step(layout, **k, duty=duty), window
+  return target_step(layout, pose, duty), window
 
 
 def match_now(
@@ -126,7 +129,7 @@ def match_now(
 def advance(
   layout: FeatureLayout,
   rule: ContactRule,
-  k: dict[str, torch.Tensor],
+  pose: BodyPose,
   lin_vel_w: torch.Tensor,
   ang_vel_w: torch.Tensor,
   cmd: torch.Tensor,
@@ -137,17 +140,15 @@ def advance(
 ) -> tuple[torch.Tensor, ...]:
   """One control step of the buffers before the predictor query.
 
-  A pure function of the pose `k`, the root velocity, the twist command
+  A pure function of `pose`, the root velocity, the twist command
   (N, 3) and the state before the step, so that it may be compiled.
   """
-  twist = yaw_frame_twist(k["root_quat"], lin_vel_w, ang_vel_w)
-  step = history_step(
-    layout, k["joint_pos"], k["root_pos"], k["root_quat"], k["foot_pos_w"], twist
-  )
+  twist = yaw_frame_twist(pose.root_quat, lin_vel_w, ang_vel_w)
+  step = history_step(layout, pose, twist)
   history = torch.cat([history[:, 1:], step[:, None]], dim=1)
-  measured, window = measure_now(layout, rule, k, contacts, prev_foot_pos, steps)
+  measured, window = measure_now(layout, rule, pose, contacts, prev_foot_pos, steps)
   cues = command_cues(constant_twist(cmd), 1.0 / CONTROL_FPS)
-  return Advanced(history, measured, window, cues)
+  return FeatureUpdate(history, measured, window, cues)
 
 
 def finish_step(
@@ -184,4 +185,6 @@ def finish_step(
   forecast_valid = finite & (steps >= HISTORY_LEN)
   # Zero, not the forecast of a zero-padded history: the critic may read it.
   forecast = torch.where(forecast_valid[:, None, None], out, 0.0)
-  return Finished(steps, forecast, forecast_valid, row, seen.float(), (~finite).sum())
+  return ForecastUpdate(
+    steps, forecast, forecast_valid, row, seen.float(), (~finite).sum()
+  )
