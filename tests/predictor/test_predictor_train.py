@@ -7,7 +7,8 @@ import torch
 
 from mjlab_psm.predictor import PredictorConfig, TrainConfig, load_predictor, train
 from mjlab_psm.predictor.dataset import split_by_clip
-from mjlab_psm.predictor.train import Trainer, _checkpoint_path, model_config_for
+from mjlab_psm.predictor.train import Trainer, model_config_for
+from mjlab_psm.predictor.trainer import checkpoint_path
 
 
 def _weights(result) -> dict[str, torch.Tensor]:
@@ -150,7 +151,7 @@ def test_exports_the_validation_best_weights(dataset, tmp_path, short_cfg):
   _assert_equal_states(
     {k: exported[k] for k in best["model"]},
     torch.load(
-      _checkpoint_path(result.out_dir, result.selected_step), weights_only=True
+      checkpoint_path(result.out_dir, result.selected_step), weights_only=True
     )["model"],
   )
   card = result.model_card_path.read_text()
