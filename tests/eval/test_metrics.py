@@ -45,12 +45,13 @@ def test_recovery_outcomes():
 
 def test_stats():
   # The sample std: sqrt(((1 - 2)^2 + (3 - 2)^2) / (2 - 1)).
-  assert stat([1.0, 3.0, float("nan")]) == {"mean": 2.0, "std": np.sqrt(2), "n": 2}
-  assert stat([5.0]) == {"mean": 5.0, "std": None, "n": 1}
-  assert stat([]) == {"mean": None, "std": None, "n": 0}
+  two = {"mean": 2.0, "std": np.sqrt(2), "n": 2}
+  assert stat([1.0, 3.0, float("nan")]).to_json() == two
+  assert stat([5.0]).to_json() == {"mean": 5.0, "std": None, "n": 1}
+  assert stat([]).to_json() == {"mean": None, "std": None, "n": 0}
   flags = np.array([True, False, True, True])
   replica = np.array([0, 0, 1, 1])
-  rate = rate_stat(flags, replica)
+  rate = rate_stat(flags, replica).to_json()
   assert {k: rate[k] for k in ("mean", "std", "n", "count")} == {
     "mean": 75.0,
     "std": 25.0 * np.sqrt(2),  # replicas at 50 % and 100 %
@@ -66,9 +67,9 @@ def test_stats():
     100 * (centre + half) / (1 + z**2 / n),
   ]
   np.testing.assert_allclose(rate["ci95"], expected, rtol=1e-5)
-  assert rate_stat(np.zeros(0, bool), np.zeros(0))["ci95"] is None
+  assert rate_stat(np.zeros(0, bool), np.zeros(0)).ci95 is None
   # No falls in 68 rollouts still allows up to ~5 %.
-  assert 5.0 < rate_stat(np.zeros(68, bool), np.zeros(68))["ci95"][1] < 5.5
+  assert 5.0 < rate_stat(np.zeros(68, bool), np.zeros(68)).ci95[1] < 5.5
 
 
 def test_clip_replayed_as_a_rollout_matches_its_reference(shared_clips_dir):

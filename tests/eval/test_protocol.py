@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 
 from mjlab_psm.eval.env import CommandLimits
+from mjlab_psm.eval.measure import measure
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.naturalness import NATURALNESS
-from mjlab_psm.eval.protocol import ProtocolCfg, measure, plan
+from mjlab_psm.eval.protocol import ProtocolCfg, plan
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.eval.schedules import Schedule, scripted_schedules
 from mjlab_psm.features.layout import FeatureLayout
@@ -91,7 +92,7 @@ def test_plan(measured):
 
 
 def test_measure(measured):
-  _, m = measured
+  m = measured[1].to_json()
   json.dumps(m, allow_nan=False)
   assert m["upper_body_dtw"]["mean"] == pytest.approx(0.0, abs=1e-9)
   assert m["upper_body_dtw"]["n"] == 2 and m["gait_dtw"]["n"] == 2
@@ -142,16 +143,14 @@ def test_measure(measured):
 def test_report_marks_empty_cells_and_single_values(measured, tmp_path):
   """An envelope cell without trials prints n/a (and plots as blank), and a
   figure from one value gets no ± (its std is undefined, not 0)."""
-  from dataclasses import asdict
+  from dataclasses import asdict, replace
 
   from mjlab_psm.eval.report import markdown, write_report
+  from mjlab_psm.eval.results import EvalResults, Stat
 
-  _, m = measured
-  single = {**m, "task": "G1-Velocity-Vanilla", "t_vel": {"mean": 0.4, "std": None}}
-  metrics = {
-    "protocol": {**asdict(CFG), "device": "cpu", "seed": 0},
-    "policies": {"p": single},
-  }
+  single = measured[1].named("G1-Velocity-Vanilla", None, "p.pt")
+  single.recovery = replace(single.recovery, t_vel=Stat(0.4, None, 1))
+  metrics = EvalResults({**asdict(CFG), "device": "cpu", "seed": 0}, {"p": single})
   md = markdown(metrics, [])
   assert "| 30 | 100 | n/a |" in md and "| 120 | 100 | 0 |" in md
   assert "2 trajectories fell before their push (left out)." in md
@@ -171,3 +170,86 @@ def test_report_marks_empty_cells_and_single_values(measured, tmp_path):
     ][1][0]
     is None
   )
+
+
+ENTRY = [
+  "task",
+  "clip",
+  "policy",
+  "upper_body_dtw",
+  "gait_dtw",
+  "velocity_rmse",
+  "yaw_rate_rmse",
+  "fall_rate",
+  "nominal_fall_rate",
+  "t_vel",
+  "post_disturbance_velocity_error",
+  "disturbances",
+  "recovered",
+  "censored",
+  "fell",
+  "naturalness",
+  "clip_naturalness",
+  "per_scenario",
+  "per_clip",
+  "per_disturbance",
+  "envelope",
+  "trajectories",
+]
+"""metrics.json's keys of a policy, in order (`eval/report.py`)."""
+ROW = ["group", "name", "scenario", "clip", "replica", "fell", "fall_time_s"]
+"""The keys every trajectory row has; measured figures follow where measured."""
+
+
+def test_metrics_json_keeps_its_format(measured):
+  """The results' dataclasses write metrics.json key for key, and read back
+  to the same bytes."""
+  from mjlab_psm.eval.results import EvalResults
+
+  entry = measured[1].named("G1-Velocity-Vanilla", None, "p.pt").to_json()
+  assert list(entry) == ENTRY
+  assert list(entry["fall_rate"]) == ["mean", "std", "n", "count", "ci95"]
+  assert list(entry["t_vel"]) == ["mean", "std", "n"]
+  group = ["trajectories", "upper_body_dtw", "gait_dtw", "velocity_rmse"]
+  assert list(entry["per_clip"]["walk1"]) == [*group, "nominal_fall_rate", "fall_rate"]
+  push = entry["per_disturbance"]["push_forward"]
+  assert list(push) == ["fall_rate", *ENTRY[9:15]]
+  envelope = ["directions_deg", "impulses_ns", "survival", "trials_per_cell"]
+  assert list(entry["envelope"]) == [*envelope, "fell_before_push"]
+  rows = {tuple(r) for r in entry["trajectories"]}
+  measured_keys = ["velocity_rmse", "yaw_rate_rmse"]
+  assert rows == {
+    (
+      *ROW,
+      *measured_keys,
+      "upper_body_dtw",
+      "gait_dtw",
+      "naturalness",
+      "clip_naturalness",
+    ),
+    (*ROW, *measured_keys, "naturalness"),  # a scripted schedule: no clip
+    tuple(ROW),  # disturbed and envelope rollouts
+  }
+  results = {"protocol": {"seeds": 2}, "policies": {"p": entry}}
+  text = json.dumps(results, indent=1, allow_nan=False)
+  again = EvalResults.from_json(json.loads(text)).to_json()
+  assert json.dumps(again, indent=1, allow_nan=False) == text
+
+
+@pytest.mark.parametrize("folder", ["results", "results/seen_subject"])
+def test_the_committed_report_is_regenerated_from_its_metrics(folder):
+  """The report code reads an older metrics.json (no naturalness, no package
+  versions) and writes its report.md again, byte for byte."""
+  from pathlib import Path
+
+  from mjlab_psm.eval.report import markdown, read_results
+
+  root = Path(__file__).resolve().parents[2] / folder
+  text = (root / "metrics.json").read_text()
+  results = read_results(root / "metrics.json")
+  assert json.dumps(results.to_json(), indent=1, allow_nan=False) == text
+  md = (root / "report.md").read_text()
+  figures = [
+    line[2:].split("]")[0] for line in md.splitlines() if line.startswith("![")
+  ]
+  assert markdown(results, figures) == md

@@ -91,12 +91,15 @@ def test_doing_nothing_falls_far_more_often(report):
   assert not any(map(any, zero["envelope"]["survival"]))
 
 
-def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
+def test_bad_input_is_reported_not_raised(
+  tmp_path, capsys, ref_policy_dir, shared_clips_dir
+):
   pt = ref_policy_dir / "model_1300.pt"
+  clips = str(shared_clips_dir)
   cases = [
     (["--policy", f"a={pt}", "--clips", str(tmp_path / "none")], "no such file or dir"),
     (["--policy", f"a={tmp_path / 'x.pt'}", "--clips", str(tmp_path)], "no such file"),
-    (["--policy", f"a=Nope:{pt}", "--clips", str(tmp_path)], "unknown task 'Nope'"),
+    (["--policy", f"a=Nope:{pt}", "--clips", clips], "unknown task 'Nope'"),
     # An empty report would replace the metrics in --out.
     (["--clips", str(tmp_path)], "no --policy given"),
     (["--policy", f"a={pt}", "--clips", str(tmp_path), "--seeds", "0"], ">= 1"),
@@ -115,7 +118,7 @@ def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
         "--policy",
         f"a={pt}",
         "--clips",
-        str(tmp_path),
+        clips,
         "--out",
         str(tmp_path / "file"),
       ]
@@ -126,9 +129,10 @@ def test_bad_input_is_reported_not_raised(tmp_path, capsys, ref_policy_dir):
 def test_figures_when_every_policy_fell(report, tmp_path):
   """Early checkpoints fall everywhere: no DTW to plot must not break the report."""
   from mjlab_psm.eval.figures import write_figures
+  from mjlab_psm.eval.results import PolicyResult
 
   _, metrics = report
-  only_fallen = {"zero": metrics["policies"]["zero"]}
+  only_fallen = {"zero": PolicyResult.from_json(metrics["policies"]["zero"])}
   paths = write_figures(only_fallen, tmp_path)
   assert paths and all(p.exists() and p.stat().st_size > 0 for p in paths)
 
@@ -139,12 +143,10 @@ def test_whiskers_stay_non_negative():
   import matplotlib.pyplot as plt
 
   from mjlab_psm.eval.figures import _bars
+  from mjlab_psm.eval.results import Stat
 
   fig, ax = plt.subplots()
-  policies = {
-    "a": {"x": {"mean": 0.2, "std": 0.5}},
-    "b": {"x": {"mean": 1.0, "std": 0.1}},
-  }
+  policies = {"a": {"x": Stat(0.2, 0.5, 2)}, "b": {"x": Stat(1.0, 0.1, 2)}}
   _bars(ax, ["x"], policies, lambda e, g: e[g])
   lows = [seg[:, 1].min() for c in ax.collections for seg in c.get_segments()]
   plt.close(fig)

@@ -227,8 +227,9 @@ def test_report_with_tracking_and_velocity_policies(schedules, tmp_path):
     progress=False,
   )
   paths = write_report(metrics, tmp_path)
-  json.loads((tmp_path / "metrics.json").read_text())
-  track, vel = metrics["policies"]["track"], metrics["policies"]["vel"]
+  written = json.loads((tmp_path / "metrics.json").read_text())
+  assert written == metrics.to_json()
+  track, vel = written["policies"]["track"], written["policies"]["vel"]
   assert (track["task"], track["clip"]) == (TASK, "walk") and vel["clip"] is None
   assert list(track["per_scenario"]) == ["clip/forward"]
   assert track["per_scenario"]["clip/forward"]["trajectories"] == 3
@@ -260,8 +261,9 @@ def test_trackers_given_one_name_are_one_method(clips, tmp_path):
     schedules,
     cfg,
     progress=False,
-  )["policies"]
+  ).to_json()["policies"]
   alone = evaluate([f"track={TASK}@turn:zero"], schedules, cfg, progress=False)
+  alone = alone.to_json()
   track, turn = pooled["track"], alone["policies"]["track"]
   assert list(pooled) == ["track"]
   assert (track["clip"], track["policy"]) == ("walk+turn", "zero + zero")

@@ -12,70 +12,48 @@ given one NAME, one per clip (`--policy track=G1-Tracking@walk1_subject2:a.pt
 --policy track=G1-Tracking@walk3_subject2:b.pt`), are one method.
 """
 
-# mjlab imports registered task packages (ours among them) when it first loads;
-# loading it before our submodules keeps that from re-entering a half-imported one.
-import mjlab  # noqa: F401, I001
+from importlib import import_module
+
+_MODULES = {
+  "disturbances": (
+    "Disturbance",
+    "EnvelopeGrid",
+    "apply_disturbances",
+    "push",
+    "standard_schedule",
+  ),
+  "dtw": ("dtw",),
+  "config": ("EvalError", "ProtocolCfg", "RenderCfg"),
+  "env": ("CommandLimits", "EvalEnv", "eval_env_cfg", "tracks_clip"),
+  "metrics": ("StyleSigmas",),
+  "policies": ("PolicySpec", "load_policy", "trained_tasks"),
+  "protocol": ("Trial", "plan"),
+  "measure": ("measure",),
+  "results": ("EvalResults", "PolicyResult", "Trajectory"),
+  "report": ("write_report",),
+  "run": ("evaluate", "load_schedules", "run_report"),
+  "rollout": ("Rollouts", "RolloutSpec", "run_rollouts"),
+  "schedules": (
+    "KINDS",
+    "Schedule",
+    "classify",
+    "clip_schedules",
+    "scripted_schedules",
+  ),
+}
+"""Where each name of `__all__` lives: imported on first use, so that the
+mjlab-free configs (`eval.config`) load without mjlab."""
+
+_WHERE = {name: module for module, names in _MODULES.items() for name in names}
+
+__all__ = sorted(_WHERE)
 
 
-from mjlab_psm.eval.disturbances import (
-  Disturbance,
-  EnvelopeGrid,
-  apply_disturbances,
-  push,
-  standard_schedule,
-)
-from mjlab_psm.eval.dtw import dtw
-from mjlab_psm.eval.env import (
-  CommandLimits,
-  EvalEnv,
-  EvalError,
-  eval_env_cfg,
-  tracks_clip,
-)
-from mjlab_psm.eval.metrics import StyleSigmas
-from mjlab_psm.eval.policies import PolicySpec, load_policy, trained_tasks
-from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
-from mjlab_psm.eval.report import write_report
-from mjlab_psm.eval.run import evaluate, load_schedules, run_report
-from mjlab_psm.eval.rollout import Rollouts, RolloutSpec, run_rollouts
-from mjlab_psm.eval.schedules import (
-  KINDS,
-  Schedule,
-  classify,
-  clip_schedules,
-  scripted_schedules,
-)
-
-__all__ = [
-  "KINDS",
-  "CommandLimits",
-  "Disturbance",
-  "EnvelopeGrid",
-  "EvalEnv",
-  "EvalError",
-  "PolicySpec",
-  "ProtocolCfg",
-  "RolloutSpec",
-  "Rollouts",
-  "Schedule",
-  "StyleSigmas",
-  "Trial",
-  "apply_disturbances",
-  "classify",
-  "clip_schedules",
-  "dtw",
-  "eval_env_cfg",
-  "evaluate",
-  "load_policy",
-  "load_schedules",
-  "measure",
-  "plan",
-  "push",
-  "run_report",
-  "run_rollouts",
-  "scripted_schedules",
-  "standard_schedule",
-  "trained_tasks",
-  "tracks_clip",
-  "write_report",
-]
+def __getattr__(name: str):
+  if name not in _WHERE:
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+  # mjlab imports registered task packages (ours among them) when it first
+  # loads; loading it before our submodules keeps that from re-entering a
+  # half-imported one.
+  import_module("mjlab")
+  return getattr(import_module(f"{__name__}.{_WHERE[name]}"), name)

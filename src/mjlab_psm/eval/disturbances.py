@@ -99,7 +99,7 @@ class EnvelopeGrid:
 
   @staticmethod
   def full() -> EnvelopeGrid:
-    """Up to 150 N s (4.5 m/s on the G1): the stock policy's limit is ~100 N s."""
+    """Up to 150 N s (4.5 m/s on the G1), past what the stock policy survives."""
     return EnvelopeGrid(
       tuple(45.0 * i for i in range(8)), (30.0, 60.0, 90.0, 120.0, 150.0)
     )

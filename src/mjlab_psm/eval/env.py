@@ -32,14 +32,11 @@ from mjlab.tasks.tracking.mdp import MotionCommand
 from mjlab.tasks.velocity.mdp import UniformVelocityCommandCfg
 
 from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.eval.config import EvalError
 from mjlab_psm.robots import G1, RobotSpec
 from mjlab_psm.style.state import TWIST
 from mjlab_psm.tasks.tracking.clip import MOTION, use_clip
 from mjlab_psm.tasks.tracking.clip import tracks_clip as config_tracks_clip
-
-
-class EvalError(ValueError):
-  """Bad evaluation input (file, task, policy); the message says what to fix."""
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The report's figures, from metrics.json's per-policy entries.
+"""The report's figures, from the policies' results (`eval.results`).
 
 - style_velocity.png: upper-body and gait DTW per clip scenario (log scale)
   above the velocity RMSE per scenario;
@@ -27,36 +27,40 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
+from mjlab_psm.eval.results import PolicyResult, Stat  # noqa: E402
+
 COLORS = plt.get_cmap("tab10").colors
 CLIP_COLORS = ("0.45", "0.7", "0.25", "0.85")
 """Greys of the source-clip bars beside the policies' colours."""
 
 
-def write_figures(policies: dict[str, dict], out: Path) -> list[Path]:
+def write_figures(policies: dict[str, PolicyResult], out: Path) -> list[Path]:
   """Write the PNGs into `out`; returns their paths (the envelope only if run)."""
   paths = [_style_velocity(policies, out / "style_velocity.png")]
-  if any(p.get("per_clip") for p in policies.values()):
+  if any(p.per_clip for p in policies.values()):
     paths.append(_per_clip(policies, out / "per_clip.png"))
   paths.append(_disturbances(policies, out / "disturbances.png"))
-  if all(p["envelope"] is not None for p in policies.values()):
+  if all(p.envelope is not None for p in policies.values()):
     paths.append(_envelope(policies, out / "push_envelope.png"))
-  if any("naturalness" in p for p in policies.values()):
+  if any(p.naturalness is not None for p in policies.values()):
     paths.append(_naturalness(policies, out / "naturalness.png"))
   return paths
 
 
-def naturalness_sources(policies: dict[str, dict]) -> dict[str, dict]:
+def naturalness_sources(
+  policies: dict[str, PolicyResult],
+) -> dict[str, dict[str, Stat]]:
   """Label -> naturalness figures: every policy's, then the source clips' on
   its windows: "source clips" alone where all policies ran the same windows
   (equal figures), else one "source clips (NAMES)" per set of policies with
   equal figures."""
-  mine = {n: e for n, e in policies.items() if "naturalness" in e}
-  out = {n: e["naturalness"] for n, e in mine.items()}
+  mine = {n: e for n, e in policies.items() if e.naturalness is not None}
+  out = {n: e.naturalness for n, e in mine.items()}
   groups: list[tuple[dict, list[str]]] = []
   for name, e in mine.items():
-    same = next((g for g in groups if g[0] == e["clip_naturalness"]), None)
+    same = next((g for g in groups if g[0] == e.clip_naturalness), None)
     if same is None:
-      groups.append((e["clip_naturalness"], [name]))
+      groups.append((e.clip_naturalness, [name]))
     else:
       same[1].append(name)
   for stats, names in groups:
@@ -68,28 +72,28 @@ def naturalness_sources(policies: dict[str, dict]) -> dict[str, dict]:
 def _bars(
   ax,
   groups: list[str],
-  policies: dict[str, dict],
+  policies: dict,
   get,
   log: bool = False,
   value_fmt: str | None = None,
   colors: Sequence | None = None,
 ):
-  """Grouped bars of get(policy entry, group) -> {"mean", "std"[, "ci95"]} or
-  None ("n/a"); whiskers span "ci95" where given, else one std. `value_fmt`
+  """Grouped bars of get(policy entry, group) -> a `Stat` (a `RateStat`'s whiskers
+  span its ci95, others one std) or None ("n/a"). `value_fmt`
   also prints each mean above its bar; `colors`, one per policy, replace the
   default cycle."""
   width = 0.8 / max(len(policies), 1)
   any_positive = False
   for k, (name, entry) in enumerate(policies.items()):
     x = np.arange(len(groups)) + (k - (len(policies) - 1) / 2) * width
-    stats = [get(entry, g) or {} for g in groups]
-    mean = np.array([np.nan if s.get("mean") is None else s["mean"] for s in stats])
-    std = np.array([0.0 if s.get("std") is None else s["std"] for s in stats])
+    stats = [get(entry, g) or Stat(None, None, 0) for g in groups]
+    mean = np.array([np.nan if s.mean is None else s.mean for s in stats])
+    std = np.array([0.0 if s.std is None else s.std for s in stats])
     any_positive |= bool(np.any(mean[np.isfinite(mean)] > 0))
     below, above = std.copy(), std.copy()
     for i, s in enumerate(stats):
-      if s.get("ci95") is not None:
-        below[i], above[i] = mean[i] - s["ci95"][0], s["ci95"][1] - mean[i]
+      if getattr(s, "ci95", None) is not None:
+        below[i], above[i] = mean[i] - s.ci95[0], s.ci95[1] - mean[i]
     below = np.minimum(below, (0.95 if log else 1.0) * mean)
     color = colors[k] if colors else COLORS[k % len(COLORS)]
     bars = ax.bar(
@@ -133,8 +137,14 @@ def _bars(
   ax.set_axisbelow(True)
 
 
-def _style_velocity(policies: dict[str, dict], path: Path) -> Path:
-  scenarios = sorted({s for p in policies.values() for s in p["per_scenario"]})
+def _group_stat(groups: dict, group: str, key: str) -> Stat | None:
+  """Figure `key` of a breakdown's `group` (None where the policy has none)."""
+  entry = groups.get(group)
+  return None if entry is None else getattr(entry, key)
+
+
+def _style_velocity(policies: dict[str, PolicyResult], path: Path) -> Path:
+  scenarios = sorted({s for p in policies.values() for s in p.per_scenario})
   clips = [s for s in scenarios if s.startswith("clip/")]
   fig, axes = plt.subplots(3, 1, figsize=(max(6.0, 1.3 * len(scenarios) + 2), 9))
   for ax, key, label in (
@@ -145,7 +155,7 @@ def _style_velocity(policies: dict[str, dict], path: Path) -> Path:
       ax,
       clips,
       policies,
-      lambda e, g, key=key: e["per_scenario"].get(g, {}).get(key),
+      lambda e, g, key=key: _group_stat(e.per_scenario, g, key),
       log=True,
     )
     ax.set_ylabel(f"{label}\n(sigma-normalised, log)")
@@ -157,7 +167,7 @@ def _style_velocity(policies: dict[str, dict], path: Path) -> Path:
     axes[2],
     scenarios,
     policies,
-    lambda e, g: e["per_scenario"].get(g, {}).get("velocity_rmse"),
+    lambda e, g: _group_stat(e.per_scenario, g, "velocity_rmse"),
   )
   axes[2].set_ylabel("velocity RMSE (m/s)")
   axes[0].set_title(
@@ -170,8 +180,8 @@ def _style_velocity(policies: dict[str, dict], path: Path) -> Path:
   return path
 
 
-def _per_clip(policies: dict[str, dict], path: Path) -> Path:
-  clips = sorted({c for p in policies.values() for c in p.get("per_clip", {})})
+def _per_clip(policies: dict[str, PolicyResult], path: Path) -> Path:
+  clips = sorted({c for p in policies.values() for c in p.per_clip})
   panels = (
     ("upper_body_dtw", "upper-body DTW (log)", True),
     ("gait_dtw", "gait DTW (log)", True),
@@ -185,7 +195,7 @@ def _per_clip(policies: dict[str, dict], path: Path) -> Path:
       ax,
       clips,
       policies,
-      lambda e, g, key=key: e.get("per_clip", {}).get(g, {}).get(key),
+      lambda e, g, key=key: _group_stat(e.per_clip, g, key),
       log=log,
       value_fmt="{:.2g}" if key == "fall_rate" else None,  # a 0 reads as 0
     )
@@ -201,35 +211,40 @@ def _per_clip(policies: dict[str, dict], path: Path) -> Path:
   return path
 
 
-def _disturbances(policies: dict[str, dict], path: Path) -> Path:
-  kinds = list(
-    dict.fromkeys(k for p in policies.values() for k in p["per_disturbance"])
-  )
+def _disturbances(policies: dict[str, PolicyResult], path: Path) -> Path:
+  kinds = list(dict.fromkeys(k for p in policies.values() for k in p.per_disturbance))
   groups = ["all"] + kinds
 
-  def entry(e: dict, g: str) -> dict | None:
-    return e if g == "all" else e["per_disturbance"].get(g)
+  def entry(e: PolicyResult, g: str):
+    """The policy's (`PolicyResult`) or one kind's (`DisturbanceResult`) falls
+    and recovery."""
+    return e if g == "all" else e.per_disturbance.get(g)
 
   fig, axes = plt.subplots(2, 1, figsize=(max(6.0, 1.4 * len(groups) + 2), 7.0))
   _bars(
     axes[0],
     groups,
     policies,
-    lambda e, g: (entry(e, g) or {}).get("fall_rate"),
+    lambda e, g: getattr(entry(e, g), "fall_rate", None),
     value_fmt="{:.2g}",
   )
   axes[0].set_ylabel("fall rate (%)")
   _scale_rates(axes[0])
-  _bars(axes[1], groups, policies, lambda e, g: (entry(e, g) or {}).get("t_vel"))
+  _bars(
+    axes[1],
+    groups,
+    policies,
+    lambda e, g: None if entry(e, g) is None else entry(e, g).recovery.t_vel,
+  )
   axes[1].set_ylabel("T_vel (s), recovered events")
   axes[1].set_ylim(0, 1.3 * _whisker_top(axes[1]))  # room for the labels
   width = 0.8 / max(len(policies), 1)
   for k, e in enumerate(policies.values()):
     for i, g in enumerate(groups):
       d = entry(e, g)
-      if d and d["disturbances"]:
+      if d and d.recovery.disturbances:
         axes[1].annotate(
-          f"{d['recovered']}/{d['disturbances']}",
+          f"{d.recovery.recovered}/{d.recovery.disturbances}",
           (i + (k - (len(policies) - 1) / 2) * width, 1),
           xycoords=("data", "axes fraction"),
           xytext=(0, -3),
@@ -264,24 +279,22 @@ def _whisker_top(ax) -> float:
   return max(tops, default=0.0) or 1.0
 
 
-def _envelope(policies: dict[str, dict], path: Path) -> Path:
+def _envelope(policies: dict[str, PolicyResult], path: Path) -> Path:
   n = len(policies)
   fig, axes = plt.subplots(
     1, n, figsize=(3.6 * n + 1.4, 3.8), squeeze=False, layout="constrained"
   )
   image = None
   for k, (ax, (name, entry)) in enumerate(zip(axes[0], policies.items(), strict=True)):
-    env = entry["envelope"]
-    grid = np.asarray(env["survival"], dtype=np.float64).T  # None (no trial): NaN
+    env = entry.envelope
+    grid = np.asarray(env.survival, dtype=np.float64).T  # None (no trial): NaN
     image = ax.imshow(
       grid, origin="lower", cmap="RdYlGn", vmin=0, vmax=100, aspect="auto"
     )
     ax.set_xticks(
-      range(len(env["directions_deg"])), [f"{d:g}" for d in env["directions_deg"]]
+      range(len(env.directions_deg)), [f"{d:g}" for d in env.directions_deg]
     )
-    ax.set_yticks(
-      range(len(env["impulses_ns"])), [f"{j:g}" for j in env["impulses_ns"]]
-    )
+    ax.set_yticks(range(len(env.impulses_ns)), [f"{j:g}" for j in env.impulses_ns])
     ax.set_xlabel("direction (deg; 0 fwd, 90 left)")
     if k == 0:
       ax.set_ylabel("impulse (N s)")
@@ -312,7 +325,7 @@ NATURALNESS_PANELS = (
 """(title, {x label: metric}) of naturalness.png's panels, every `NATURALNESS`."""
 
 
-def _naturalness(policies: dict[str, dict], path: Path) -> Path:
+def _naturalness(policies: dict[str, PolicyResult], path: Path) -> Path:
   sources = naturalness_sources(policies)
   names = list(policies)
   clips = [s for s in sources if s not in policies]

@@ -27,10 +27,12 @@ from scipy.stats import binomtest
 
 from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.eval.dtw import dtw
+from mjlab_psm.eval.results import RateStat, Stat
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.features.gait import ContactRule, duty_cycle
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.step import target_step
+from mjlab_psm.features.pose import BodyPose
+from mjlab_psm.features.vectors import target_step
 from mjlab_psm.robots import G1, RobotSpec
 from mjlab_psm.style.config import PsmStyleCfg
 from mjlab_psm.style.kernels import joint_sigmas
@@ -61,9 +63,9 @@ def target_features(
   """(N, T, 25) target features of every frame, as the clips' are computed."""
   rule = rule or ContactRule()
   names = ("joint_pos", "root_pos", "root_quat", "foot_pos", "foot_quat")
-  poses = [torch.from_numpy(getattr(r, k)) for k in names]
+  pose = BodyPose(*(torch.from_numpy(getattr(r, k)) for k in names))
   duty = duty_cycle(torch.from_numpy(r.contact(rule)), rule.duty_window)
-  out = target_step(FeatureLayout.from_robot(robot), *poses, duty)
+  out = target_step(FeatureLayout.from_robot(robot), pose, duty)
   return out.numpy().astype(np.float64)
 
 
@@ -122,32 +124,38 @@ def recovery(
   return Recovery("recovered", float(hits[0] * dt), post_error)
 
 
-def stat(values: Iterable[float]) -> dict[str, float | int | None]:
-  """{"mean", "std", "n"} over the finite values (None when there are none).
+def stat(values: Iterable[float]) -> Stat:
+  """Mean, std and count of the finite values (mean and std None when there are
+  none).
 
   The std is the sample std (n - 1): over two replicas the population std
   would understate the spread by sqrt(2). With one value it is None, not 0.
   """
   x = np.asarray([v for v in values if np.isfinite(v)], dtype=np.float64)
   if x.size == 0:
-    return {"mean": None, "std": None, "n": 0}
+    return Stat(None, None, 0)
   std = float(x.std(ddof=1)) if x.size > 1 else None
-  return {"mean": float(x.mean()), "std": std, "n": int(x.size)}
+  return Stat(float(x.mean()), std, int(x.size))
 
 
-def rate_stat(flags: np.ndarray, replica: np.ndarray) -> dict:
+def rate_stat(flags: np.ndarray, replica: np.ndarray) -> RateStat:
   """Percentage of True flags: mean +- std over replicas (seeds) of each one's
   rate, the pooled count of True flags, and its Wilson 95 % interval (%).
 
-  With a few dozen rollouts the std over two replicas says little: 3 falls
-  in 68 and 1 in 68 have overlapping intervals (1.5-12.2 % and 0.3-7.9 %).
+  With a few dozen rollouts the std over two replicas says little; the pooled
+  interval says how far apart two rates must be to differ.
   """
   flags = np.asarray(flags, dtype=bool)
   if flags.size == 0:
-    return {"mean": None, "std": None, "n": 0, "count": 0, "ci95": None}
+    return RateStat(None, None, 0, 0, None)
   rates = [100.0 * flags[replica == s].mean() for s in np.unique(replica)]
-  out = stat(rates)
+  by_replica = stat(rates)
   count = int(flags.sum())
   ci = binomtest(count, int(flags.size)).proportion_ci(0.95, method="wilson")
-  out.update(n=int(flags.size), count=count, ci95=[100.0 * ci.low, 100.0 * ci.high])
-  return out
+  return RateStat(
+    by_replica.mean,
+    by_replica.std,
+    int(flags.size),
+    count,
+    (100.0 * ci.low, 100.0 * ci.high),
+  )

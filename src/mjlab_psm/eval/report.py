@@ -1,7 +1,7 @@
 """The evaluation's report: metrics.json, report.md (tables) and the figures.
 
-metrics.json is {"protocol": settings, "policies":
-{name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
+metrics.json is `EvalResults.to_json()` (`eval.results`): {"protocol":
+settings, "policies": {name: entry}}; every metric is {"mean", "std", "n"} (null where nothing was
 measured), over trajectories and replicas, except rates, whose mean and std
 are over replicas of each replica's rate, with "count" (of all "n") and
 "ci95" (Wilson 95 % interval, %) pooled over replicas. A tracking policy
@@ -33,6 +33,13 @@ from pathlib import Path
 
 from mjlab_psm.eval.figures import naturalness_sources, write_figures
 from mjlab_psm.eval.naturalness import NATURALNESS
+from mjlab_psm.eval.results import (
+  EvalResults,
+  GroupResult,
+  PolicyResult,
+  RateStat,
+  Stat,
+)
 
 TRACKING_NOTE = (
   " Tracking policies (TASK@CLIP) follow their clip, not a velocity schedule: "
@@ -42,42 +49,47 @@ TRACKING_NOTE = (
 """Added to the report's preamble when it has a tracking policy."""
 
 
-def write_report(metrics: dict, out: Path) -> list[Path]:
+def write_report(results: EvalResults, out: Path) -> list[Path]:
   """metrics.json, report.md and the figures; returns the paths written."""
   out.mkdir(parents=True, exist_ok=True)
   path = out / "metrics.json"
   tmp = path.with_suffix(".json.tmp")
-  tmp.write_text(json.dumps(metrics, indent=1, allow_nan=False))
+  tmp.write_text(json.dumps(results.to_json(), indent=1, allow_nan=False))
   os.replace(tmp, path)
-  figures = write_figures(metrics["policies"], out)
+  figures = write_figures(results.policies, out)
   md = out / "report.md"
-  md.write_text(markdown(metrics, [f.name for f in figures]))
+  md.write_text(markdown(results, [f.name for f in figures]))
   return [path, md, *figures]
 
 
-def _breakdown(pol: dict, field: str, keys: list[str]):
+def read_results(path: Path) -> EvalResults:
+  """A metrics.json back as `EvalResults`."""
+  return EvalResults.from_json(json.loads(Path(path).read_text()))
+
+
+def _breakdown(pol: dict[str, PolicyResult], field: str, keys: list[str]):
   """(key, policy, entry) of `field` ("per_scenario", "per_clip",
   "per_disturbance"), key by key, skipping policies that have no entry for a key."""
   for key in keys:
     for name, e in pol.items():
-      if x := e.get(field, {}).get(key):
+      if x := getattr(e, field).get(key):
         yield key, name, x
 
 
-def _pm(s: dict | None, digits: int = 3) -> str:
-  if not s or s.get("mean") is None:
+def _pm(s: Stat | None, digits: int = 3) -> str:
+  if s is None or s.mean is None:
     return "n/a"
-  if s.get("std") is None:
-    return f"{s['mean']:.{digits}f}"
-  return f"{s['mean']:.{digits}f} ± {s['std']:.{digits}f}"
+  if s.std is None:
+    return f"{s.mean:.{digits}f}"
+  return f"{s.mean:.{digits}f} ± {s.std:.{digits}f}"
 
 
-def _rate(s: dict | None) -> str:
+def _rate(s: RateStat) -> str:
   """A rate's replica mean +- std, then its pooled count and Wilson 95 % CI."""
-  if not s or s.get("mean") is None:
+  if s.mean is None:
     return "n/a"
-  low, high = s["ci95"]
-  return f"{_pm(s, 1)} ({s['count']}/{s['n']}; {low:.1f}-{high:.1f})"
+  low, high = s.ci95
+  return f"{_pm(s, 1)} ({s.count}/{s.n}; {low:.1f}-{high:.1f})"
 
 
 def _versions_line(protocol: dict) -> list[str]:
@@ -90,22 +102,25 @@ def _versions_line(protocol: dict) -> list[str]:
   return [f"Packages: {found}.", ""]
 
 
-def _group_rows(pol: dict, field: str) -> list[str]:
+def _group_rows(pol: dict[str, PolicyResult], field: str) -> list[str]:
   """Table rows of a "per_scenario" or "per_clip" breakdown, key by key."""
-  keys = sorted({k for e in pol.values() for k in e.get(field, {})})
-  return [
-    f"| {k} | {name} | {x['trajectories']} | {_pm(x['upper_body_dtw'])} "
-    f"| {_pm(x['gait_dtw'])} | {_pm(x['velocity_rmse'])} "
-    f"| {_pm(x['nominal_fall_rate'], 1)} | {_pm(x['fall_rate'], 1)} |"
-    for k, name, x in _breakdown(pol, field, keys)
-  ]
+  keys = sorted({k for e in pol.values() for k in getattr(e, field)})
+  rows = []
+  for k, name, x in _breakdown(pol, field, keys):
+    x: GroupResult
+    rows.append(
+      f"| {k} | {name} | {x.trajectories} | {_pm(x.upper_body_dtw)} "
+      f"| {_pm(x.gait_dtw)} | {_pm(x.velocity_rmse)} "
+      f"| {_pm(x.nominal_fall_rate, 1)} | {_pm(x.fall_rate, 1)} |"
+    )
+  return rows
 
 
 NATURALNESS_DIGITS = (2, 3, 3, 3, 3, 1, 1)
 """Digits of the naturalness table's columns, in `NATURALNESS` order."""
 
 
-def _naturalness_rows(pol: dict) -> list[str]:
+def _naturalness_rows(pol: dict[str, PolicyResult]) -> list[str]:
   """The gait-naturalness section: policies beside the source clips (none in
   metrics written before it was measured)."""
   sources = naturalness_sources(pol)
@@ -131,14 +146,14 @@ def _naturalness_rows(pol: dict) -> list[str]:
       _pm(stats[k], d) for k, d in zip(NATURALNESS, NATURALNESS_DIGITS, strict=True)
     ]
     lines.append(
-      f"| {name} | {stats['step_frequency']['n']} | " + " | ".join(cells) + " |"
+      f"| {name} | {stats['step_frequency'].n} | " + " | ".join(cells) + " |"
     )
   return lines
 
 
-def markdown(metrics: dict, figures: Sequence[str]) -> str:
-  p = metrics["protocol"]
-  pol = metrics["policies"]
+def markdown(results: EvalResults, figures: Sequence[str]) -> str:
+  p = results.protocol
+  pol = results.policies
   lines = [
     "# PSM evaluation",
     "",
@@ -151,7 +166,7 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "± is the sample std (n - 1); rates: mean ± std over replicas; in the "
     "overall and per-disturbance tables "
     "also (count/total; Wilson 95 % interval, %) over all rollouts or events."
-    + (TRACKING_NOTE if any(e.get("clip") for e in pol.values()) else ""),
+    + (TRACKING_NOTE if any(e.clip for e in pol.values()) else ""),
     "",
     *_versions_line(p),
     "| policy | task | upper-body DTW | gait DTW | velocity RMSE (m/s) "
@@ -159,12 +174,13 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
   ]
   for name, e in pol.items():
-    task = e["task"] + (f"@{e['clip']}" if e.get("clip") else "")
+    task = e.task + (f"@{e.clip}" if e.clip else "")
+    r = e.recovery
     lines.append(
-      f"| {name} | {task} | {_pm(e['upper_body_dtw'])} | {_pm(e['gait_dtw'])} "
-      f"| {_pm(e['velocity_rmse'])} | {_rate(e['fall_rate'])} "
-      f"| {_rate(e['nominal_fall_rate'])} | {_pm(e['t_vel'], 2)} "
-      f"| {e['recovered']} / {e['censored']} / {e['fell']} |"
+      f"| {name} | {task} | {_pm(e.upper_body_dtw)} | {_pm(e.gait_dtw)} "
+      f"| {_pm(e.velocity_rmse)} | {_rate(e.fall_rate)} "
+      f"| {_rate(e.nominal_fall_rate)} | {_pm(r.t_vel, 2)} "
+      f"| {r.recovered} / {r.censored} / {r.fell} |"
     )
   lines += [
     "",
@@ -175,7 +191,7 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| --- | --- | --- | --- | --- | --- | --- | --- |",
   ]
   lines += _group_rows(pol, "per_scenario")
-  if any(e.get("per_clip") for e in pol.values()):
+  if any(e.per_clip for e in pol.values()):
     lines += [
       "",
       "## Per clip (nominal; fall rate also disturbed)",
@@ -194,14 +210,15 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     "| post-disturbance error (m/s) | recovered / censored / fell |",
     "| --- | --- | --- | --- | --- | --- | --- |",
   ]
-  kinds = list(dict.fromkeys(k for e in pol.values() for k in e["per_disturbance"]))
+  kinds = list(dict.fromkeys(k for e in pol.values() for k in e.per_disturbance))
   for k, name, x in _breakdown(pol, "per_disturbance", kinds):
+    r = x.recovery
     lines.append(
-      f"| {k} | {name} | {x['disturbances']} | {_rate(x['fall_rate'])} "
-      f"| {_pm(x['t_vel'], 2)} | {_pm(x['post_disturbance_velocity_error'])} "
-      f"| {x['recovered']} / {x['censored']} / {x['fell']} |"
+      f"| {k} | {name} | {r.disturbances} | {_rate(x.fall_rate)} "
+      f"| {_pm(r.t_vel, 2)} | {_pm(r.post_disturbance_velocity_error)} "
+      f"| {r.recovered} / {r.censored} / {r.fell} |"
     )
-  env = {n: e["envelope"] for n, e in pol.items() if e["envelope"]}
+  env = {n: e.envelope for n, e in pol.items() if e.envelope}
   if env:
     lines += [
       "",
@@ -210,14 +227,14 @@ def markdown(metrics: dict, figures: Sequence[str]) -> str:
     for name, grid in env.items():
       lines += ["", f"**{name}**", ""]
       lines.append(
-        "| N s \\ deg | " + " | ".join(f"{d:g}" for d in grid["directions_deg"]) + " |"
+        "| N s \\ deg | " + " | ".join(f"{d:g}" for d in grid.directions_deg) + " |"
       )
-      lines.append("| --- " * (len(grid["directions_deg"]) + 1) + "|")
-      for j, imp in enumerate(grid["impulses_ns"]):
-        cells = (grid["survival"][i][j] for i in range(len(grid["directions_deg"])))
+      lines.append("| --- " * (len(grid.directions_deg) + 1) + "|")
+      for j, imp in enumerate(grid.impulses_ns):
+        cells = (grid.survival[i][j] for i in range(len(grid.directions_deg)))
         row = ["n/a" if v is None else f"{v:.0f}" for v in cells]
         lines.append(f"| {imp:g} | " + " | ".join(row) + " |")
-      if before := grid.get("fell_before_push"):
+      if before := grid.fell_before_push:
         lines += ["", f"{before} trajectories fell before their push (left out)."]
   if figures:
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]

@@ -1,7 +1,7 @@
 """`mjlab-psm eval`: run the protocol for each policy, then write its report.
 
 Schedules from the clips (`schedules`), one rollout batch per policy and
-method (`rollout`), the protocol's metrics (`protocol`), and the files of
+method (`rollout`), what is measured on them (`measure`), and the files of
 `report`.
 """
 
@@ -12,10 +12,12 @@ from dataclasses import asdict
 from pathlib import Path
 
 from mjlab_psm.eval.env import EvalEnv, EvalError, eval_env_cfg
+from mjlab_psm.eval.measure import measure
 from mjlab_psm.eval.metrics import StyleSigmas
 from mjlab_psm.eval.policies import PolicySpec, load_policy
-from mjlab_psm.eval.protocol import ProtocolCfg, Trial, measure, plan
+from mjlab_psm.eval.protocol import ProtocolCfg, Trial, plan
 from mjlab_psm.eval.report import markdown, write_report
+from mjlab_psm.eval.results import EvalResults
 from mjlab_psm.eval.rollout import Rollouts, run_rollouts
 from mjlab_psm.eval.schedules import Schedule, clip_schedules, scripted_schedules
 from mjlab_psm.motion.load import load_clips
@@ -48,8 +50,8 @@ def evaluate(
   num_envs: int = 64,
   seed: int = 0,
   progress: bool = True,
-) -> dict:
-  """metrics.json's content for every `NAME=[TASK[@CLIP]:]PATH` policy.
+) -> EvalResults:
+  """The results of every `NAME=[TASK[@CLIP]:]PATH` policy (metrics.json's content).
 
   A NAME given for several tracking policies of one task, one per clip, is
   one method: its entry pools their trajectories (each on its own clip).
@@ -71,14 +73,13 @@ def evaluate(
     trials = [t for mine, _ in runs for t in mine]
     rollouts = Rollouts.concat([r for _, r in runs])
     clips = [s.clip for s in group if s.clip]
-    out[name] = {
-      "task": group[0].task,
-      "clip": "+".join(clips) or None,
-      "policy": " + ".join(str(s.path) if s.path else "zero" for s in group),
-      **measure(trials, rollouts, cfg, sigmas),
-    }
+    out[name] = measure(trials, rollouts, cfg, sigmas).named(
+      task=group[0].task,
+      clip="+".join(clips) or None,
+      policy=" + ".join(str(s.path) if s.path else "zero" for s in group),
+    )
   protocol = {**asdict(cfg), "device": device, "seed": seed, "versions": _versions()}
-  return {"protocol": protocol, "policies": out}
+  return EvalResults(protocol, out)
 
 
 VERSIONED = (
