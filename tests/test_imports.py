@@ -19,6 +19,8 @@ FIRST_IMPORTS = [
   "mjlab_psm.style.state",
   "mjlab_psm.tasks.tracking.mdp",
   "mjlab_psm.eval",
+  "mjlab_psm.eval.run",
+  "mjlab_psm.eval.render",
   "mjlab_psm.cli",
 ]
 ENV = {**os.environ, "CUDA_VISIBLE_DEVICES": "", "MJLAB_WARP_QUIET": "1"}
@@ -44,6 +46,20 @@ def test_tasks_register_whatever_is_imported_first(module):
 
 def test_predictor_imports_no_mjlab():
   code = "import sys, mjlab_psm.predictor; assert 'mjlab' not in sys.modules, 'mjlab imported'"
+  out = subprocess.run(
+    [sys.executable, "-c", code], env=ENV, capture_output=True, text=True
+  )
+  assert out.returncode == 0, out.stderr[-2000:]
+
+
+def test_the_cli_and_its_commands_import_no_mjlab():
+  """`--help` and the input checks answer before mjlab's slow import."""
+  code = (
+    "import sys, mjlab_psm.cli\n"
+    "from mjlab_psm.cli import COMMANDS, command\n"
+    "for name in COMMANDS: command(name)\n"
+    "assert 'mjlab' not in sys.modules, 'mjlab imported'"
+  )
   out = subprocess.run(
     [sys.executable, "-c", code], env=ENV, capture_output=True, text=True
   )

@@ -8,14 +8,18 @@ mjlab's `train` defaults to `--gpu-ids [0]`, which fails with an IndexError
 where torch sees no CUDA device; here it trains on the CPU instead when no
 `--gpu-ids` is given (`play` picks the CPU itself).
 
-`mjlab play TASK --style-ghost ...` (a task with PSM terms) also draws the
-style target as a translucent ghost robot beside the robot (`style.ghost`).
+`mjlab train` ends, as `mjlab-psm train` does, by listing what the run wrote
+and the `mjlab play` command that replays it. `mjlab play TASK --style-ghost
+...` (a task with PSM terms) also draws the style target as a translucent ghost
+robot beside the robot (`style.ghost`).
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
+from collections.abc import Callable
+from pathlib import Path
 from types import ModuleType
 
 from mjlab_psm.notices import torchscript_notices_hidden
@@ -75,6 +79,21 @@ def style_ghost_args(play: ModuleType, args: list[str]) -> list[str]:
   return [a for a in args if a != GHOST_FLAG]
 
 
+def reporting(launch: Callable) -> Callable:
+  """mjlab's `launch_training`, followed by the list of what the run wrote."""
+  from mjlab_psm.scripts.train import report_new_run, run_dirs
+
+  def launch_and_report(task_id: str, args=None):
+    experiment_dir = Path(args.log_root) / args.agent.experiment_name
+    before = run_dirs(experiment_dir)
+    launch(task_id=task_id, args=args)
+    motion = args.env.commands.get("motion")
+    motion_file = getattr(motion, "motion_file", None) or None
+    report_new_run(experiment_dir, before, task_id, motion_file)
+
+  return launch_and_report
+
+
 def main(argv: list[str] | None = None) -> None:
   argv = sys.argv[1:] if argv is None else argv
   if not argv or argv[0] in ("-h", "--help") or argv[0] not in SCRIPTS:
@@ -90,6 +109,8 @@ def main(argv: list[str] | None = None) -> None:
       # uninitialised, so mjlab can still narrow CUDA_VISIBLE_DEVICES.
       rest = train_args(rest, torch.cuda.device_count() > 0)
     module = importlib.import_module(SCRIPTS[name])
+    if name == "train":
+      module.launch_training = reporting(module.launch_training)
     if name == "play" and GHOST_FLAG in rest:
       rest = style_ghost_args(module, rest)
     sys.argv = [f"mjlab {name}", *rest]

@@ -32,7 +32,7 @@ def test_style_weights_sigmas_curriculum_and_predictor_from_the_cli():
 
 
 def test_reward_weight_flag_of_the_train_command():
-  from mjlab_psm.cli import Train, train_config
+  from mjlab_psm.scripts.train import Train, train_config
   from mjlab_psm.style.config import PsmStyleCfg
 
   args = tyro.cli(
