@@ -53,34 +53,45 @@ def fresh_jit_load():
   return run
 
 
-def _shared_clips_dir() -> Path | None:
+LAFAN_SUBDIR = "lafan1_g1_walk"
+SHARED = "check out ../shared beside the repository"
+"""The end of every skip for missing data: where the data is looked for."""
+
+
+def _clip_dirs() -> list[Path]:
+  """Where the clips are looked for: $MJLAB_PSM_DATA (the clips' folder, or a data
+  root holding lafan1_g1_walk/), else ../shared/data/lafan1_g1_walk."""
   env = os.environ.get("MJLAB_PSM_DATA")
-  for cand in (env, REPO.parent / "shared" / "data" / "lafan1_g1_walk"):
-    if cand and Path(cand).is_dir() and any(Path(cand).glob("*.csv")):
-      return Path(cand)
-  return None
+  if env:
+    return [Path(env), Path(env) / LAFAN_SUBDIR]
+  return [REPO.parent / "shared" / "data" / LAFAN_SUBDIR]
 
 
 @pytest.fixture(scope="session")
 def shared_clips_dir() -> Path:
   """Real LAFAN1-G1 walking clips (../shared or $MJLAB_PSM_DATA)."""
-  path = _shared_clips_dir()
-  if path is None:
-    pytest.skip("no LAFAN1-G1 clips: set MJLAB_PSM_DATA or provide ../shared/data")
-  return path
+  dirs = _clip_dirs()
+  for path in dirs:
+    if any(path.glob("*.csv")):
+      return path
+  where = " or ".join(str(p) for p in dirs)
+  pytest.skip(
+    f"missing data: no LAFAN1-G1 clips in {where}: set MJLAB_PSM_DATA or {SHARED}"
+  )
 
 
 @pytest.fixture(scope="session")
 def ref_policy_dir() -> Path:
-  """The reference policy: a run of mjlab's stock flat G1 velocity task with
-  model_1300.pt, its policy.onnx and params (../shared/policies or
+  """The reference policy: a run of mjlab's stock flat G1 velocity task, with
+  model_1300.pt, policy.onnx, env.yaml and agent.yaml (../shared/policies or
   $MJLAB_PSM_REFERENCE_POLICY)."""
   env = os.environ.get("MJLAB_PSM_REFERENCE_POLICY")
   shared = REPO.parent / "shared" / "policies" / "mjlab-g1-flat-vanilla-it1300"
   path = Path(env) if env else shared
   if not (path / "model_1300.pt").is_file():
     pytest.skip(
-      f"no reference policy (model_1300.pt) in {path}: set MJLAB_PSM_REFERENCE_POLICY"
+      f"missing data: no reference policy (model_1300.pt) in {path}: set "
+      f"MJLAB_PSM_REFERENCE_POLICY or {SHARED}"
     )
   return path
 

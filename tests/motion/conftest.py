@@ -1,4 +1,5 @@
-"""Fixtures for the motion tests: the shared LAFAN1 clips and synthetic gaits.
+"""Fixtures for the motion tests: synthetic gaits (the shared LAFAN1 clips are
+the root conftest's `shared_clips_dir`).
 
 The LAFAN1 data may not be redistributed, so it is read in place, never copied
 into the repository; bad inputs are synthesised in `tmp_path`.
@@ -6,7 +7,6 @@ into the repository; bad inputs are synthesised in `tmp_path`.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -16,33 +16,11 @@ import pytest
 from mjlab_psm.motion import Clip, kinematics_for, load_lafan1_csv
 from mjlab_psm.robots import G1
 
-REPO = Path(__file__).resolve().parents[2]
-LAFAN_SUBDIR = "lafan1_g1_walk"
-
 
 @pytest.fixture(scope="session")
-def lafan_dir() -> Path:
-  """The LAFAN1 G1 walks: `$MJLAB_PSM_DATA` (the data root holding
-  `lafan1_g1_walk/`, or that folder itself), else `<repo>/../shared/data/...`."""
-  env = os.environ.get("MJLAB_PSM_DATA")
-  candidates = (
-    [Path(env) / LAFAN_SUBDIR, Path(env)]
-    if env
-    else [REPO.parent / "shared" / "data" / LAFAN_SUBDIR]
-  )
-  for path in candidates:
-    if sorted(path.glob("*.csv")):
-      return path
-  pytest.skip(
-    f"LAFAN1 G1 data not found in {[str(p) for p in candidates]}; set "
-    "MJLAB_PSM_DATA or check out ../shared beside the repository"
-  )
-
-
-@pytest.fixture(scope="session")
-def lafan_clips(lafan_dir: Path) -> dict[str, Clip]:
-  """Every shared clip, loaded once per session (~0.5 s each)."""
-  return {p.stem: load_lafan1_csv(p) for p in sorted(lafan_dir.glob("*.csv"))}
+def lafan_clips(shared_clips_dir: Path) -> dict[str, Clip]:
+  """Every shared clip, loaded once per session."""
+  return {p.stem: load_lafan1_csv(p) for p in sorted(shared_clips_dir.glob("*.csv"))}
 
 
 @pytest.fixture(scope="session")

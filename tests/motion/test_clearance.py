@@ -63,8 +63,8 @@ def test_wrong_joint_count_is_refused() -> None:
     clear_self_contacts(bad, G1, progress=False)
 
 
-def test_real_clip_is_cleared_and_keeps_its_arm_swing(lafan_dir: Path) -> None:
-  clip = load_clip(lafan_dir / "walk1_subject2.csv").segment(1500, 2000)
+def test_real_clip_is_cleared_and_keeps_its_arm_swing(shared_clips_dir: Path) -> None:
+  clip = load_clip(shared_clips_dir / "walk1_subject2.csv").segment(1500, 2000)
   cleared, report = clear_self_contacts(clip, G1, ClearanceCfg(), progress=False)
   assert report.in_contact_before > 25, "this window has wrists in the hips"
   assert report.unresolved == 0

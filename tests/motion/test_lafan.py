@@ -13,8 +13,8 @@ from mjlab_psm.motion import ClipError, load_lafan1_csv, require_length
 from mjlab_psm.robots import G1
 
 
-def test_shared_clips_load(lafan_dir: Path, lafan_clips) -> None:
-  paths = sorted(lafan_dir.glob("*.csv"))
+def test_shared_clips_load(shared_clips_dir: Path, lafan_clips) -> None:
+  paths = sorted(shared_clips_dir.glob("*.csv"))
   assert len(paths) == 10
   for path in paths:
     clip = lafan_clips[path.stem]
