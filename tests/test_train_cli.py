@@ -21,6 +21,10 @@ def _train(task: str, cwd) -> dict:
   )
   assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
   (run,) = [p for p in (cwd / "logs" / "rsl_rl").glob("*/*") if p.is_dir()]
+  # `mjlab train` says what it wrote, as `mjlab-psm train` does.
+  written = run.relative_to(cwd)
+  assert f"wrote {written}/" in out.stdout
+  assert f"replay it: mjlab play {task} --checkpoint-file {written}/" in out.stdout
   checkpoints = sorted(run.glob("model_*.pt"))
   onnx_files = sorted(run.glob("*.onnx"))
   assert checkpoints and onnx_files, f"nothing written in {run}"

@@ -32,7 +32,7 @@ class Eval:
   out: Path
   """Output directory: metrics.json, report.md, PNG figures."""
   clip_names: tuple[str, ...] = HELD_OUT
-  """Clip names (file stems) in --clips to use (the default: the held-out subject's); empty: all."""
+  """Clip names (file stems) in --clips to use (walk1_subject2 and walk3_subject2 are the held-out subject's); empty: all."""
   device: Literal["cpu", "cuda"] = "cpu"
   """'cpu' or 'cuda' (GPU 0)."""
   num_envs: int = 64

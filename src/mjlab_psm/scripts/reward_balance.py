@@ -29,7 +29,7 @@ class RewardBalance:
   policy: Path | None = None
   """A checkpoint (.pt) or ONNX policy of the task to roll out on the same windows (its nominal trial): a positive total difference means the reward prefers the clips' gait."""
   clip_names: tuple[str, ...] = HELD_OUT
-  """Clip names (file stems) in --clips to use (the default: the held-out subject's); empty: all."""
+  """Clip names (file stems) in --clips to use (walk1_subject2 and walk3_subject2 are the held-out subject's); empty: all."""
   kinds: Annotated[tuple[str, ...], EMPTY_BY_DEFAULT] = ()
   """Window kinds to keep (forward, lateral, turn, accel_decel); empty: all."""
   cleared: bool = False
