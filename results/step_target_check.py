@@ -13,7 +13,7 @@ The ratios are target / clip: what share of the human step the target asks
 for while the robot shuffles.
 
   python results/step_target_check.py ../shared/data/lafan1_g1_walk \
-    --policy results/policies/psm.pt
+    --policy results/policies/psm_prev.pt
 """
 
 from __future__ import annotations

@@ -12,9 +12,9 @@ run_name: ''
 logger: tensorboard
 wandb_project: mjlab
 wandb_tags: !!python/tuple []
-resume: true
-load_run: ^forked_gpu_in_vanilla_300$
-load_checkpoint: ^vanilla_300\.pt$
+resume: false
+load_run: .*
+load_checkpoint: model_.*.pt
 clip_actions: null
 upload_model: false
 class_name: OnPolicyRunner

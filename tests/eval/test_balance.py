@@ -49,7 +49,7 @@ def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
     "--clip-names",
     "walk1_subject2",
     "--policy",
-    f"{REPO_POLICIES}/psm.pt",
+    f"{REPO_POLICIES}/psm_prev.pt",
     "--duration-s",
     "4",
     "--max-windows",

@@ -13,7 +13,7 @@ logger: tensorboard
 wandb_project: mjlab
 wandb_tags: !!python/tuple []
 resume: true
-load_run: ^forked_runs_vanilla_300$
+load_run: ^forked_gpu_in_vanilla_300$
 load_checkpoint: ^vanilla_300\.pt$
 clip_actions: null
 upload_model: false

@@ -1762,6 +1762,7 @@ commands:
     predictor_path: ''
     robot: unitree_g1
     forecast_step: 0
+    predictor_dtype: float32
     contact:
       height: 0.04
       speed: 0.3
