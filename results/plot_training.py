@@ -1,8 +1,10 @@
 """Training curves of the results/ runs from their TensorBoard logs.
 
-  python results/plot_training.py OUT_DIR RUN=EVENTS_DIR [RUN=EVENTS_DIR ...]
+  python results/plot_training.py OUT_DIR RUN=SOURCE [RUN=SOURCE ...]
 
-Each EVENTS_DIR is searched recursively; chunks of one run (resumed from each
+A SOURCE is a folder of TensorBoard event files, searched recursively, or a
+training_curves.csv written by this script before, for runs whose event
+files are not at hand: CSV#NAME takes its rows of run NAME (default: RUN). Chunks of one run (resumed from each
 other) are joined by iteration, a later chunk winning where they overlap.
 Writes OUT_DIR/training_curves.csv (every point) and
 OUT_DIR/training_curves.png (dotted: where a resumed chunk starts). A resumed
@@ -30,8 +32,15 @@ TAGS = {
   "Train/mean_reward": "mean episode return",
   "Metrics/psm/upper_body_rmse": "upper-body RMSE to the forecast (rad)",
   "Curriculum/style/lambda_upper": "style weight lambda_up",
+  "Episode_Reward/style_stride": "stride reward (per episode)",
+  "Episode_Reward/style_step_period": "step-period reward (per episode)",
 }
-EPISODE_TAGS = ("Train/mean_episode_length", "Train/mean_reward")
+EPISODE_TAGS = (
+  "Train/mean_episode_length",
+  "Train/mean_reward",
+  "Episode_Reward/style_stride",
+  "Episode_Reward/style_step_period",
+)
 BIASED_ITERS = 42
 """A 1000-step episode takes 1000 / 24 PPO iterations to end."""
 
@@ -59,8 +68,34 @@ def read_run(folder: Path) -> tuple[dict[str, dict[int, float]], list[int]]:
   return series, starts
 
 
-def main(out: Path, runs: dict[str, Path]) -> None:
-  data = {name: read_run(folder) for name, folder in runs.items()}
+def read_csv(path: Path, run: str) -> tuple[dict[str, dict[int, float]], list[int]]:
+  """A run's series from an earlier training_curves.csv. Its chunk starts are
+  where the episode length drops below half the previous iteration's: only a
+  fresh reset of every env does that."""
+  series: dict[str, dict[int, float]] = {tag: {} for tag in TAGS}
+  with open(path, newline="") as f:
+    for row in csv.DictReader(f):
+      if row["run"] == run and row["tag"] in series:
+        series[row["tag"]][int(row["iteration"])] = float(row["value"])
+  if not any(series.values()):
+    sys.exit(f"error: {path} has no rows of run {run!r}")
+  length = sorted(series[EPISODE_TAGS[0]].items())
+  pairs = zip(length, length[1:], strict=False)
+  starts = [i for (_, a), (i, b) in pairs if a > 100 and b < a / 2]
+  return series, starts
+
+
+def read_source(
+  name: str, source: str
+) -> tuple[dict[str, dict[int, float]], list[int]]:
+  path, _, run = source.partition("#")
+  if path.endswith(".csv"):
+    return read_csv(Path(path), run or name)
+  return read_run(Path(path))
+
+
+def main(out: Path, runs: dict[str, str]) -> None:
+  data = {name: read_source(name, src) for name, src in runs.items()}
   out.mkdir(parents=True, exist_ok=True)
   with open(out / "training_curves.csv", "w", newline="") as f:
     w = csv.writer(f)
@@ -69,8 +104,8 @@ def main(out: Path, runs: dict[str, Path]) -> None:
       for tag, points in series.items():
         for it in sorted(points):
           w.writerow([name, tag, it, f"{points[it]:.6g}"])
-  fig, axes = plt.subplots(1, len(TAGS), figsize=(4.2 * len(TAGS), 3.4))
-  for ax, (tag, label) in zip(axes, TAGS.items(), strict=True):
+  fig, axes = plt.subplots(2, len(TAGS) // 2, figsize=(4.2 * len(TAGS) // 2, 6.6))
+  for ax, (tag, label) in zip(axes.flat, TAGS.items(), strict=True):
     for k, (name, (series, starts)) in enumerate(data.items()):
       points = series[tag]
       its = sorted(points)
@@ -88,7 +123,7 @@ def main(out: Path, runs: dict[str, Path]) -> None:
     ax.set_xlabel("PPO iteration")
     ax.set_title(label, fontsize=9)
     ax.grid(alpha=0.3)
-  fig.legend(*axes[0].get_legend_handles_labels(), loc="center right", fontsize=8)
+  fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="center right", fontsize=8)
   fig.tight_layout(rect=(0, 0, 0.9, 1))
   fig.savefig(out / "training_curves.png", dpi=130)
   print(f"wrote {out / 'training_curves.csv'}, {out / 'training_curves.png'}")
@@ -98,4 +133,4 @@ if __name__ == "__main__":
   if len(sys.argv) < 3:
     sys.exit(__doc__)
   runs = dict(arg.split("=", 1) for arg in sys.argv[2:])
-  main(Path(sys.argv[1]), {name: Path(folder) for name, folder in runs.items()})
+  main(Path(sys.argv[1]), runs)

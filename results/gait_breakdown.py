@@ -1,0 +1,157 @@
+"""Which gait descriptors keep a policy's gait DTW from the clips'.
+
+  python results/gait_breakdown.py OUT_DIR NAME=TASK:PATH [NAME=TASK:PATH ...]
+    [--clips ../shared/data/lafan1_g1_walk]
+
+Runs the harness's nominal clip windows of the held-out clips (one replica,
+`mjlab_psm.eval`'s schedules, seed 0) and splits every trajectory's gait DTW
+(`mjlab_psm.eval.dtw`: the mean sigma-scaled squared error along the best
+8-channel alignment) into its descriptors' shares along that same alignment:
+the shares add up to the gait DTW. Also gives each descriptor's own 1-D DTW,
+its mean over the window and the gait naturalness (`mjlab_psm.eval.naturalness`),
+policy beside clip; so it also follows a run's checkpoints on one cheap
+protocol. Writes OUT_DIR/gait_breakdown.json
+and OUT_DIR/gait_breakdown.png (stacked shares per policy).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from dtaidistance import dtw_ndim
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES  # noqa: E402
+from mjlab_psm.eval.config import ProtocolCfg  # noqa: E402
+from mjlab_psm.eval.dtw import dtw, scale_channels  # noqa: E402
+from mjlab_psm.eval.env import EvalEnv, eval_env_cfg  # noqa: E402
+from mjlab_psm.eval.metrics import StyleSigmas, target_features  # noqa: E402
+from mjlab_psm.eval.naturalness import NATURALNESS, naturalness  # noqa: E402
+from mjlab_psm.eval.policies import PolicySpec, load_policy  # noqa: E402
+from mjlab_psm.eval.protocol import plan  # noqa: E402
+from mjlab_psm.eval.rollout import run_rollouts  # noqa: E402
+from mjlab_psm.eval.run import load_schedules  # noqa: E402
+
+HELD_OUT = ("walk1_subject2", "walk3_subject2")
+
+
+def shares(a: np.ndarray, b: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+  """(C,) each channel's part of DTW(a, b) along the joint best path."""
+  sa, sb = scale_channels(a, sigma), scale_channels(b, sigma)
+  path, _ = dtw_ndim.warping_path(sa, sb, include_distance=True)
+  i, j = np.array(path).T
+  return np.square(sa[i] - sb[j]).sum(0) / max(len(a), len(b))
+
+
+def rollout(spec: PolicySpec, clips: Path) -> list[dict]:
+  """Per nominal clip trajectory that did not fall: shares, 1-D DTWs, means."""
+  cfg = ProtocolCfg(seeds=1, envelope="none")
+  schedules = load_schedules(clips, HELD_OUT, cfg.duration_s, None, scripted=False)
+  trials = [
+    t
+    for t in plan(schedules, cfg, eval_env_cfg(spec.task, 1, 0)[1])
+    if t.group == "nominal"
+  ]
+  env = EvalEnv(spec.task, len(trials), "cpu", 0)
+  try:
+    policy = load_policy(spec, env, warn=False)
+    r = run_rollouts(
+      env, policy, [t.spec for t in trials], 0, cfg.fall_height, spec.name
+    )
+  finally:
+    env.close()
+  sigma = StyleSigmas.from_style().gait
+  features = target_features(r)
+  contact = r.contact()
+  warm = round(cfg.warmup_s * CONTROL_FPS)
+  rows = []
+  for n, t in enumerate(trials):
+    if r.fell[n]:
+      continue
+    frames = slice(warm, int(r.length[n]))
+    mine = features[n, frames, -len(GAIT_NAMES) :]
+    clip = t.reference[:, -len(GAIT_NAMES) :]
+    natural = naturalness(
+      r.joint_pos[n, frames], contact[n, frames], features[n, frames]
+    )
+    clip_natural = naturalness(t.reference_joint_pos, t.reference_contact, t.reference)
+    rows.append(
+      {
+        "window": t.name,
+        "gait_dtw": dtw(mine, clip, sigma),
+        "share": shares(mine, clip, sigma).tolist(),
+        "own_dtw": [dtw(mine[:, [c]], clip[:, [c]], sigma[[c]]) for c in range(8)],
+        "mean": mine.mean(0).tolist(),
+        "clip_mean": clip.mean(0).tolist(),
+        "naturalness": [natural[k] for k in NATURALNESS],
+        "clip_naturalness": [clip_natural[k] for k in NATURALNESS],
+      }
+    )
+  return rows
+
+
+def summary(rows: list[dict]) -> dict:
+  def avg(key: str) -> list[float]:
+    return np.nanmean(np.array([r[key] for r in rows], dtype=float), axis=0).tolist()
+
+  return {
+    "trajectories": len(rows),
+    "gait_dtw": float(np.mean([r["gait_dtw"] for r in rows])),
+    **{
+      k: dict(zip(GAIT_NAMES, avg(k), strict=True))
+      for k in ("share", "own_dtw", "mean", "clip_mean")
+    },
+    **{
+      k: dict(zip(NATURALNESS, avg(k), strict=True))
+      for k in ("naturalness", "clip_naturalness")
+    },
+  }
+
+
+def plot(out: Path, result: dict) -> None:
+  names = list(result)
+  fig, ax = plt.subplots(figsize=(1.6 + 1.3 * len(names), 4.2))
+  bottom = np.zeros(len(names))
+  colours = plt.get_cmap("tab10").colors
+  for c, g in enumerate(GAIT_NAMES):
+    part = np.array([result[n]["share"][g] for n in names])
+    ax.bar(names, part, bottom=bottom, label=g, color=colours[c])
+    bottom += part
+  if "vanilla" in result:
+    goal = result["vanilla"]["gait_dtw"] / 3
+    ax.axhline(goal, color="k", ls="--", lw=1, label="1/3 of vanilla's")
+  ax.set_ylabel("gait DTW, split by descriptor")
+  ax.set_title("Held-out clip windows: where the gait DTW comes from")
+  ax.legend(fontsize=7, loc="upper right")
+  fig.tight_layout()
+  fig.savefig(out / "gait_breakdown.png", dpi=110)
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+  ap.add_argument("out", type=Path)
+  ap.add_argument("policies", nargs="+", help="NAME=TASK:PATH")
+  ap.add_argument("--clips", type=Path, default=Path("../shared/data/lafan1_g1_walk"))
+  args = ap.parse_args()
+  result = {}
+  for p in args.policies:
+    spec = PolicySpec.parse(p)
+    result[spec.name] = summary(rollout(spec, args.clips))
+  args.out.mkdir(parents=True, exist_ok=True)
+  (args.out / "gait_breakdown.json").write_text(json.dumps(result, indent=1))
+  plot(args.out, result)
+  for name, s in result.items():
+    top = sorted(s["share"].items(), key=lambda kv: -kv[1])
+    print(
+      name, f"gait DTW {s['gait_dtw']:.3f}:", ", ".join(f"{k} {v:.3f}" for k, v in top)
+    )
+
+
+if __name__ == "__main__":
+  main()
