@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
   "eval": ("eval", "Eval"),
   "reward-balance": ("reward_balance", "RewardBalance"),
   "render": ("render", "Render"),
+  "sim2sim": ("sim2sim", "Sim2Sim"),
 }
 """Command name -> (its module in `mjlab_psm.scripts`, the module's config class),
 imported when the command runs."""

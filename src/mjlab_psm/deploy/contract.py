@@ -22,16 +22,16 @@ term sim2sim cannot build from the simulator's state (`TERM_SIZES`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
 
-from mjlab_psm.style.state import TWIST
-from mjlab_psm.tasks.velocity.rl import TRAINING_ONLY_COMMANDS
-
+TWIST = "twist"
+"""mjlab's velocity command term (`mjlab_psm.style.state.TWIST`), named here so
+that reading a policy file imports no mjlab: bad files are refused in seconds."""
 REQUIRED = (
   "joint_names",
   "joint_stiffness",
@@ -187,9 +187,12 @@ def _terms(path: Path, meta: Mapping[str, str], joints: int) -> tuple[ObsTerm, .
       f"--policy {path}: it observes {', '.join(unknown)}, which sim2sim does not "
       f"build (it builds {', '.join(TERM_SIZES)})"
     )
-  commands = [
-    c for c in _split(meta["command_names"]) if c not in TRAINING_ONLY_COMMANDS
-  ]
+  commands = _split(meta["command_names"])
+  if commands != [TWIST]:
+    # Only here does mjlab load: the exporter drops PSM's style state already.
+    from mjlab_psm.tasks.velocity.rl import TRAINING_ONLY_COMMANDS
+
+    commands = [c for c in commands if c not in TRAINING_ONLY_COMMANDS]
   if commands != [TWIST]:
     raise DeployError(
       f"--policy {path}: it takes commands {', '.join(commands) or 'none'}; "
@@ -221,3 +224,18 @@ def _split(text: str, sep: str = ",") -> list[str]:
 
 def _numbers(text: str, sep: str = ",") -> list[float]:
   return [float(x) for x in _split(text, sep)]
+
+
+def load_policies(items: Sequence[str]) -> dict[str, PolicyContract]:
+  """`[NAME=]PATH` items (NAME: the file stem) -> their contracts, all checked."""
+  if not items:
+    raise DeployError("no --policy given: nothing to run")
+  out: dict[str, PolicyContract] = {}
+  for item in items:
+    name, sep, path = item.partition("=")
+    if not sep:
+      name, path = Path(item).stem, item
+    if not name or name in out:
+      raise DeployError(f"--policy {item}: give each policy its own NAME=PATH")
+    out[name] = PolicyContract.load(Path(path).expanduser())
+  return out
