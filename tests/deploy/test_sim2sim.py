@@ -85,7 +85,10 @@ def _rename(meta: dict) -> None:
 
 
 REFUSED = {
-  "joints shuffled": (_shuffle, "joint_names lists the joints out of the model's order"),
+  "joints shuffled": (
+    _shuffle,
+    "joint_names lists the joints out of the model's order",
+  ),
   "no metadata": (lambda meta: meta.clear(), "its metadata lacks joint_names"),
   "an unknown joint": (_rename, "the robot model has no joints ['left_knee']"),
 }
