@@ -80,6 +80,10 @@ CASES = {
     "render --policy a={text} --clips {clips} --out {out}",
     "--policy a={text}: not a torch checkpoint",
   ),
+  "sim2sim a checkpoint": (
+    "sim2sim --policy {text} --out {out}",
+    "--policy {text}: not an .onnx file",
+  ),
   "no envs": ("train --num-envs 0 --log-root {out}", "--num-envs 0: must be >= 1"),
   "negative envs": (
     "train --num-envs -4 --log-root {out}",

@@ -15,7 +15,7 @@ from mjlab_psm.deploy.config import Sim2SimCfg
 
 @dataclass
 class Sim2Sim:
-  """Run exported ONNX policies in plain MuJoCo (mj_step, no mjlab env): the deploy check.
+  """Run exported ONNX policies in plain MuJoCo (mj_step): the deploy check.
 
   Only the ONNX file describes the policy (joints, PD gains, default pose,
   action scale, observation terms); the robot is mjlab's G1 in the task's
