@@ -6,7 +6,10 @@ the root's velocity, the plant runs one control step (`Plant.step`), and the
 state after it is frame k of the `Rollouts` (yaw-frame twist, joints in robot
 spec order, root pose, sole sites). The next observation carries u[k + 1]. A
 trajectory ends at its length or at its first fall: the root tilted past the
-task's `bad_orientation` limit or below `fall_height`.
+task's `bad_orientation` limit or below `fall_height`. An encoder bias b
+(`ObservationNoise`) enters as on a robot, and as mjlab's action term applies
+it: the joints are measured at q + b and the PD loop, closed on the encoders,
+holds them at target - b.
 
 A disturbance is eval's (`mjlab_psm.eval.disturbances`): an impulse J adds
 J / M (M: the robot's mass) to the root's linear velocity, a kick adds its
@@ -96,7 +99,7 @@ def run_trajectory(
     action = policy(obs)
     for e in events.get(k, ()):
       apply_disturbance(plant, e)
-    plant.step(contract.targets(action))
+    plant.step(contract.targets(action) - encoder_bias)
     _log_state(plant, log)
     if hook is not None:
       hook(plant)

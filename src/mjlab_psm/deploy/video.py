@@ -14,17 +14,12 @@ from pathlib import Path
 
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.deploy.run import PolicyRun
+from mjlab_psm.eval.config import RenderCfg
 from mjlab_psm.eval.protocol import ProtocolCfg
-from mjlab_psm.eval.render import (
-  RenderCfg,
-  clip_panel,
-  frame_count,
-  render_frames,
-  rollout_panel,
-  write_outputs,
-)
+from mjlab_psm.eval.render import clip_panel, rollout_panel
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.eval.schedules import Schedule
+from mjlab_psm.eval.video import frame_count, render_frames, write_outputs
 from mjlab_psm.motion.load import load_clip
 from mjlab_psm.motion.resample import resample
 

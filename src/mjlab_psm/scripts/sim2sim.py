@@ -11,6 +11,13 @@ from typing import Annotated, Literal
 import tyro
 
 from mjlab_psm.deploy.config import Sim2SimCfg
+from mjlab_psm.inputs import (
+  InputError,
+  check_at_least,
+  check_clips,
+  check_out_dir,
+  check_positive,
+)
 
 
 @dataclass
@@ -63,36 +70,48 @@ class Sim2Sim:
 def run(cfg: Sim2Sim) -> None:
   """Refuse bad input before anything is built or written (the policy files
   too, which reading imports no mjlab), then run and report."""
-  if cfg.out.exists() and not cfg.out.is_dir():
-    raise ValueError(f"--out {cfg.out}: exists and is not a directory")
-  if cfg.clips is not None and not cfg.clips.exists():
-    raise FileNotFoundError(f"--clips {cfg.clips}: no such file or directory")
-  if cfg.seeds < 1:
-    raise ValueError(f"--seeds {cfg.seeds}: must be >= 1")
-  if cfg.duration_s <= 0:
-    raise ValueError(f"--duration-s {cfg.duration_s:g}: must be > 0")
+  check_out_dir("--out", cfg.out)
+  if cfg.clips is not None:
+    check_clips("--clips", cfg.clips)
+  check_at_least("--seeds", cfg.seeds, 1)
+  check_positive("--duration-s", cfg.duration_s)
+  check_at_least("--max-windows", cfg.max_windows, 1)
   if cfg.viewer:
     from mjlab_psm.deploy.viewer import check_display
 
     check_display()
+  if cfg.video:
+    check_gl()
   from mjlab_psm.deploy.contract import load_policies
 
-  policies = load_policies(cfg.policy)
-  if cfg.video and sys.platform.startswith("linux"):
-    os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads, as `render`
-  _run(cfg, policies)
+  _run(cfg, load_policies(cfg.policy))
+
+
+def check_gl() -> None:
+  """Load mujoco with an OpenGL backend for --video (mjlab's Linux default,
+  EGL, unless MUJOCO_GL says otherwise), or refuse in one line, as `render`."""
+  if sys.platform.startswith("linux"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+  try:
+    import mujoco  # noqa: F401
+  except RuntimeError as e:
+    if "MUJOCO_GL" not in str(e):
+      raise
+    raise InputError(f"--video: {e}; set MUJOCO_GL=egl (or osmesa)") from None
 
 
 def _run(cfg: Sim2Sim, policies: dict) -> None:
   from mjlab_psm.deploy import report
   from mjlab_psm.deploy import run as sim2sim
+  from mjlab_psm.eval.config import RenderCfg
   from mjlab_psm.eval.protocol import ProtocolCfg
-  from mjlab_psm.eval.render import RenderCfg, check_gl
   from mjlab_psm.eval.run import load_schedules
 
   sources = report.eval_sources(cfg.eval_metrics, list(policies))
   if cfg.video:
-    check_gl()
+    from mjlab_psm.eval.video import check_gl as check_renderer
+
+    check_renderer()
   protocol = ProtocolCfg(
     duration_s=cfg.duration_s,
     seeds=cfg.seeds,
