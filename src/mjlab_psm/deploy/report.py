@@ -69,18 +69,24 @@ def _count(rows: list[dict], group: str) -> int:
   return sum(r["group"] == group for r in rows)
 
 
+CLIP_WINDOWS = "nominal clip windows"
+"""The nominal trials on clip windows: what style DTW and naturalness are
+measured on, so what those figures need shared."""
+
+
 def trial_names(entry: dict) -> dict[str, set[str]]:
-  """group -> the names of an entry's trajectories in it: what two runs must
-  share for that group's figures to compare."""
-  return {
-    g: {r["name"] for r in entry["trajectories"] if r["group"] == g} for g in GROUPS
-  }
+  """group (and `CLIP_WINDOWS`) -> the names of an entry's trajectories in it:
+  what two runs must share for that group's figures to compare."""
+  rows = entry["trajectories"]
+  out = {g: {r["name"] for r in rows if r["group"] == g} for g in GROUPS}
+  out[CLIP_WINDOWS] = {r["name"] for r in rows if r["group"] == "nominal" and r["clip"]}
+  return out
 
 
 def differing_groups(theirs: dict, mine: dict) -> list[str]:
-  """The groups whose trials differ between two entries (by name)."""
+  """The groups (and `CLIP_WINDOWS`) whose trials differ between two entries."""
   a, b = trial_names(theirs), trial_names(mine)
-  return [g for g in GROUPS if a[g] != b[g]]
+  return [g for g in a if a[g] != b[g]]
 
 
 @dataclass(frozen=True)
@@ -228,15 +234,16 @@ def markdown(metrics: dict) -> str:
   ]
   for name, entry in pol.items():
     for label, h in _sides(entry):
-      n = _mark(h, "nominal")
+      n, c = _mark(h, "nominal"), _mark(h, CLIP_WINDOWS)
       lines.append(
         f"| {name} | {label} | {_falls(h, 'nominal', 'nominal_fall_rate')} "
         f"| {_falls(h, 'disturbed', 'fall_rate')} "
         f"| {_num(h['envelope_survival'], 1)}{_mark(h, 'envelope')} "
         f"| {_num(h['velocity_rmse'])}{n} | {_num(h['yaw_rate_rmse'])}{n} "
-        f"| {_num(h['upper_body_dtw'])}{n} | {_num(h['gait_dtw'])}{n} |"
+        f"| {_num(h['upper_body_dtw'])}{c} | {_num(h['gait_dtw'])}{c} |"
       )
-  lines += ["", "mjlab's figures come from:", ""]
+  if any("eval" in e for e in pol.values()):
+    lines += ["", "mjlab's figures come from:", ""]
   for name, entry in pol.items():
     for label, h in _sides(entry)[:-1]:
       other = ", ".join(h["differing_groups"])
@@ -254,7 +261,7 @@ def markdown(metrics: dict) -> str:
   digits = dict(zip(NATURALNESS, NATURALNESS_DIGITS, strict=True))
   clip = next(iter(pol.values()))["clip_naturalness"]
   rows = [("source clips", "", clip, "")] + [
-    (name, label, h["naturalness"], _mark(h, "nominal"))
+    (name, label, h["naturalness"], _mark(h, CLIP_WINDOWS))
     for name, e in pol.items()
     for label, h in _sides(e)
   ]
