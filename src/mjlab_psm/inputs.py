@@ -15,7 +15,7 @@ from typing import Literal
 
 from mjlab_psm.robots import G1, RobotSpec
 
-CLIP_SUFFIXES = (".csv", ".npz")
+CLIP_SUFFIXES = (".csv", ".npz", ".pkl", ".npy")
 """Motion file formats by extension (`motion.load.load_clip`)."""
 
 
@@ -94,10 +94,11 @@ def check_clips(flag: str, source: Path, robot: RobotSpec = G1) -> None:
     suffix = path.suffix.lower()
     if suffix == ".csv":
       csv_clip_format(path, robot)
-    elif suffix == ".npz":
+    elif suffix in (".npz", ".npy"):
       if not zipfile.is_zipfile(path):
-        raise ClipError(f"{path}: not a clip: not an npz archive")
-    else:
+        kind = "an npz" if suffix == ".npz" else "a torch.save"
+        raise ClipError(f"{path}: not a clip: not {kind} archive")
+    elif suffix != ".pkl":
       raise ClipError(
         f"{flag} {path}: unknown motion format {suffix!r}, expected {CLIP_SUFFIXES}"
       )

@@ -78,7 +78,7 @@ def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
   [
     (("--task", "No-Such-Task"), "unknown task"),
     (("--task", "G1-Tracking"), "tracks a clip"),
-    (("--clip-names", "walk9_subject9"), "no clip named"),
+    (("--clip-names", "walk9_subject9"), "no clip or source named"),
     (("--kinds", "sideways"), "--kinds"),
     (("--policy", "missing.pt"), "no such file"),
     (

@@ -39,7 +39,7 @@ def test_dispatch(motion_dir: Path) -> None:
   # One file is a source of one clip, its name checked like a directory's.
   (one,) = load_clips(motion_dir / "nested" / "b_seed.csv", names=["b_seed"])
   np.testing.assert_array_equal(one.joint_pos, clips[2].joint_pos)
-  with pytest.raises(FileNotFoundError, match="no clip named"):
+  with pytest.raises(FileNotFoundError, match="no clip or source named"):
     load_clips(motion_dir / "nested" / "b_seed.csv", exclude=["a_lafan"])
 
 
@@ -50,7 +50,9 @@ def test_unknown_suffix(motion_dir: Path) -> None:
 
 def test_empty_or_missing_directory(tmp_path: Path) -> None:
   (tmp_path / "readme.md").write_text("no clips here")
-  with pytest.raises(ClipError, match=r"no motion files \(.csv, .npz\) found"):
+  with pytest.raises(
+    ClipError, match=r"no motion files \(.csv, .npz, .pkl, .npy\) found"
+  ):
     load_clips(tmp_path)
   with pytest.raises(ClipError, match="no such clip file or directory"):
     load_clips(tmp_path / "absent")

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from mjlab_psm.motion.atomic import atomic_open
-from mjlab_psm.motion.clip import Clip, ClipError
+from mjlab_psm.motion.clip import Clip, ClipError, require_all_joints
 from mjlab_psm.motion.ingest import check, finish
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.table import read_numeric_csv
@@ -69,6 +69,7 @@ def write_bones_seed_csv(
 ) -> None:
   """The clip resampled to `fps` in BONES-SEED's units; no file if it is invalid."""
   check(clip, robot)
+  require_all_joints(clip, robot)
   clip = resample(clip, fps)
   euler = Rotation.from_quat(clip.root_quat, scalar_first=True).as_euler(
     EULER, degrees=True

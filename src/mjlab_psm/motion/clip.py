@@ -30,6 +30,13 @@ class Clip:
   """(T, J) joint angles, robot spec order."""
   source: str = ""
   """Where the clip came from (file path), for error messages."""
+  joint_mask: np.ndarray | None = None
+  """(J,) bool, True where the source measured the joint; None: all joints.
+  An unmeasured joint holds a placeholder angle (0) for the kinematics only:
+  the predictor's losses and metrics leave it out."""
+  source_name: str = ""
+  """The data source it belongs to (a dataset folder, `motion.sources`): the
+  unit of per-source figures and of leaving one source out."""
 
   @property
   def num_frames(self) -> int:
@@ -38,6 +45,13 @@ class Clip:
   @property
   def duration(self) -> float:
     return (self.num_frames - 1) / self.fps
+
+  @property
+  def missing_joints(self) -> tuple[int, ...]:
+    """Indices of the joints the source did not measure."""
+    if self.joint_mask is None:
+      return ()
+    return tuple(int(i) for i in np.flatnonzero(~self.joint_mask))
 
   def segment(self, start: int, stop: int, suffix: str = "") -> Clip:
     """Frames [start, stop) as a new clip."""
@@ -65,6 +79,11 @@ def validate_clip(clip: Clip, robot: RobotSpec, joint_limits: np.ndarray) -> Non
     raise ClipError(
       f"{where}: expected {len(robot.joint_names)} joints, got {clip.joint_pos.shape}"
     )
+  if clip.joint_mask is not None and clip.joint_mask.shape != (len(robot.joint_names),):
+    raise ClipError(
+      f"{where}: joint mask must have {len(robot.joint_names)} entries, got "
+      f"{clip.joint_mask.shape}"
+    )
   for label, arr in (
     ("root position", clip.root_pos),
     ("root quaternion", clip.root_quat),
@@ -89,6 +108,16 @@ def validate_clip(clip: Clip, robot: RobotSpec, joint_limits: np.ndarray) -> Non
       f"{where}: joint {robot.joint_names[col]!r} = {clip.joint_pos[row, col]:.2f} "
       f"at frame {row} is far outside its limits [{lo[col]:.2f}, {hi[col]:.2f}] rad "
       "(degrees read as radians?)"
+    )
+
+
+def require_all_joints(clip: Clip, robot: RobotSpec) -> None:
+  """Formats without a joint mask would store placeholders as measured angles."""
+  if clip.missing_joints:
+    names = [robot.joint_names[i] for i in clip.missing_joints]
+    raise ClipError(
+      f"{clip.source or clip.name}: its source lacks joints {names}; this format "
+      "cannot mark them unmeasured"
     )
 
 

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.atomic import atomic_open
-from mjlab_psm.motion.clip import Clip, ClipError
+from mjlab_psm.motion.clip import Clip, ClipError, require_all_joints
 from mjlab_psm.motion.ingest import check, finish, kinematics_for
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1, RobotSpec
@@ -63,6 +63,7 @@ def write_tracking_npz(
 ) -> None:
   """The clip at 50 Hz as an mjlab tracking npz; no file if it is invalid."""
   check(clip, robot)
+  require_all_joints(clip, robot)
   clip = resample(clip, CONTROL_FPS)
   if clip.num_frames < 2:
     raise ClipError(f"{clip.source or clip.name}: need 2+ frames for velocities")
@@ -81,8 +82,11 @@ def write_tracking_npz(
     np.savez(f, fps=np.array([clip.fps]), **arrays)
 
 
-def load_tracking_npz(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
-  """Root (the spec's root body) pose and joints of a tracking npz, at 50 Hz."""
+def load_tracking_npz(
+  path: str | os.PathLike, robot: RobotSpec = G1, fps: float | None = None
+) -> Clip:
+  """Root (the spec's root body) pose and joints of a tracking npz, at 50 Hz
+  (`fps` overrides the file's rate)."""
   path = Path(path)
   body_names = kinematics_for(robot).body_names
   try:
@@ -93,11 +97,11 @@ def load_tracking_npz(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
     missing = [k for k in KEYS if k not in data.files]
     if missing:
       raise ClipError(f"{path}: not a tracking motion file, missing keys {missing}")
-    fps = np.asarray(data["fps"], dtype=np.float64).reshape(-1)
+    rate = np.asarray(data["fps"], dtype=np.float64).reshape(-1)
     body_pos, body_quat = data["body_pos_w"], data["body_quat_w"]
     joint_pos = data["joint_pos"]
-  if fps.size != 1:
-    raise ClipError(f"{path}: 'fps' must hold one number, got {fps.size}")
+  if rate.size != 1:
+    raise ClipError(f"{path}: 'fps' must hold one number, got {rate.size}")
   t, nb = (body_pos.shape[0] if body_pos.ndim else 0), len(body_names)
   if body_pos.shape != (t, nb, 3) or body_quat.shape != (t, nb, 4):
     raise ClipError(
@@ -107,7 +111,7 @@ def load_tracking_npz(path: str | os.PathLike, robot: RobotSpec = G1) -> Clip:
   root = body_names.index(robot.root_body)
   clip = Clip(
     name=path.stem,
-    fps=float(fps[0]),
+    fps=float(fps if fps is not None else rate[0]),
     root_pos=body_pos[:, root].astype(np.float64),
     root_quat=body_quat[:, root].astype(np.float64),
     joint_pos=joint_pos.astype(np.float64),
