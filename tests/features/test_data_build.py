@@ -1,6 +1,8 @@
 """`mjlab-psm data build`: windows and statistics from clips, clear errors on bad
 input, and the swing-only upper-body targets (`--upper-highpass-s`)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -52,7 +54,7 @@ def test_a_misspelt_held_out_clip_is_refused(shared_clips_dir, tmp_path, capsys)
   with pytest.raises(SystemExit) as exc:
     main([*args, "--exclude", "walk4_subjet1"])
   assert exc.value.code == 1
-  assert "no clip named ['walk4_subjet1']" in capsys.readouterr().err
+  assert "no clip or source named ['walk4_subjet1']" in capsys.readouterr().err
   assert not out.exists()
 
 
@@ -153,3 +155,56 @@ def test_cli_option_and_bad_window(tmp_path, capsys):
   assert "0.5 s moving average removed" in capsys.readouterr().out
   with pytest.raises(ValueError, match="positive"):
     build_dataset([_walker("w", 0.0)], progress=False, upper_highpass_s=0.0)
+
+
+def test_unmeasured_joints_stay_out_of_the_statistics():
+  """A source without wrists: its wrist targets hold the mean of the clips
+  that have them, its mask says so, and the statistics ignore it."""
+  nu = len(G1.upper_body_joints)
+  full = _walker("full", 0.1)
+  wrists = [i for i, n in enumerate(G1.joint_names) if "wrist" in n]
+  mask = np.ones(len(G1.joint_names), dtype=bool)
+  mask[wrists] = False
+  lacking = replace(_walker("lacking", -0.2), joint_mask=mask, source_name="other")
+  data, summary = build_dataset([full, lacking], progress=False)
+  upper_wrists = [G1.upper_body_joints.index(G1.joint_names[i]) for i in wrists]
+  assert data["target_mask"].shape == (2, 25)
+  assert data["target_mask"][0].all()
+  assert not data["target_mask"][1, upper_wrists].any()
+  assert list(data["clip_sources"]) == ["-", "other"]
+  only_full = data["target"][data["clip_index"] == 0][..., :nu].reshape(-1, nu)
+  np.testing.assert_allclose(
+    data["target_mean"][upper_wrists], only_full.mean(0)[upper_wrists], atol=1e-6
+  )
+  np.testing.assert_allclose(
+    data["target_std"][upper_wrists], only_full.std(0)[upper_wrists], rtol=1e-3
+  )
+  held = data["target"][data["clip_index"] == 1][..., upper_wrists]
+  np.testing.assert_allclose(
+    held, np.broadcast_to(data["target_mean"][upper_wrists], held.shape), atol=1e-6
+  )
+  # Other joints of the lacking clip are its own angles.
+  elbow = G1.upper_body_joints.index("left_elbow_joint")
+  assert data["target"][data["clip_index"] == 1][..., elbow].std() > 0.1
+  assert "other" in summary.table()
+
+
+def test_concatenated_swing_targets_equal_one_build():
+  """Windows built apart and concatenated (`concat_datasets`) centre their
+  swing-only targets on the mean pose of the union, as one build does."""
+  from mjlab_psm.predictor.dataset import concat_datasets
+
+  clips = [_walker(f"w{i}", o) for i, o in enumerate(OFFSETS)]
+  joint, _ = build_dataset(clips, progress=False, upper_highpass_s=1.0)
+  apart = [
+    load_dataset(build_dataset([c], progress=False, upper_highpass_s=1.0)[0])
+    for c in clips
+  ]
+  merged = concat_datasets(apart)
+  one = load_dataset(joint)
+  np.testing.assert_allclose(merged.target, one.target, atol=1e-5)
+  np.testing.assert_allclose(merged.highpass_centre, one.highpass_centre, atol=1e-6)
+  np.testing.assert_allclose(
+    merged.stats["target"].mean, one.stats["target"].mean, atol=1e-5
+  )
+  assert merged.clip_names == one.clip_names

@@ -18,32 +18,19 @@ with `ContactRule`, on sole-site positions) and the (T, 25) target features.
 - double_support (fraction): share of the window's frames with both feet in
   contact; the whole window, not the trailing one-second `duty_cycle`
   descriptor, which also starts short at a clip's first frames.
-- shoulder_swing_left/right (rad): 95th minus 5th percentile over the window
-  of the shoulder pitch less its slow trend (a Gaussian moving average of
-  sigma `TREND_S`): a peak to peak that ignores spikes and slow posture
-  changes and needs no contacts. For A sin(2 pi f t) it is 2 A sin(0.45 pi)
-  = 1.975 A (the trend takes under 0.5 % of a swing of f >= 0.7 Hz).
-- arm_leg_phase_left/right (deg, 0 to 180): phase between the detrended
-  shoulder pitch and the opposite leg's hip pitch (left shoulder with right
-  hip, and right with left): |arg sum_t a(t) conj(l(t))| over their analytic
-  (Hilbert) signals, the amplitude-weighted circular mean of the phase
-  difference. On the G1 both pitch axes point left (positive pitch swings
-  the limb backwards), so 0 is in phase, as a human arm swings with the
-  opposite leg, and 180 anti-phase. The sign (which one leads) is dropped so
-  that a mean over trajectories cannot straddle +-180. NaN where either
-  swing is below `MIN_SWING_RAD`.
+- shoulder_swing_left/right (rad), arm_leg_phase_left/right (deg): the
+  arm swing's amplitude and its phase to the opposite leg (`mjlab_psm.predictor.arm_swing`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import torch
-from scipy.ndimage import gaussian_filter1d
-from scipy.signal import hilbert
 
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.features.touchdowns import touchdown_flags
+from mjlab_psm.predictor.arm_swing import ARM_LEG, swing_amplitude, swing_phase
 from mjlab_psm.robots import G1, RobotSpec
 
 NATURALNESS = (
@@ -56,15 +43,6 @@ NATURALNESS = (
   "arm_leg_phase_right",
 )
 """Keys of `naturalness`, in report order."""
-TREND_S = 0.8
-"""Sigma (s) of the Gaussian trend removed from the joint angles."""
-MIN_SWING_RAD = 0.01
-"""Swing (rad, peak to peak) below which a limb has no phase."""
-ARM_LEG = (
-  ("left", "left_shoulder_pitch_joint", "right_hip_pitch_joint"),
-  ("right", "right_shoulder_pitch_joint", "left_hip_pitch_joint"),
-)
-"""(side, shoulder pitch, opposite hip pitch)."""
 
 
 def touchdowns(flags: np.ndarray) -> np.ndarray:
@@ -105,31 +83,6 @@ def step_length(
 def double_support(contact: np.ndarray) -> float:
   """Share of the (T, 2) flags' frames with both feet in contact."""
   return float(np.mean(contact[:, 0] & contact[:, 1]))
-
-
-def detrend(angle: np.ndarray, fps: float = CONTROL_FPS) -> np.ndarray:
-  """(T,) angle less its Gaussian moving average (sigma `TREND_S`)."""
-  x = np.asarray(angle, dtype=np.float64)
-  return x - gaussian_filter1d(x, TREND_S * fps, mode="reflect")
-
-
-def swing_amplitude(angle: np.ndarray, fps: float = CONTROL_FPS) -> float:
-  """Peak-to-peak swing (rad) of a (T,) angle: 95th - 5th percentile, detrended."""
-  return _spread(detrend(angle, fps))
-
-
-def _spread(x: np.ndarray) -> float:
-  p5, p95 = np.percentile(x, [5.0, 95.0])
-  return float(p95 - p5)
-
-
-def swing_phase(arm: np.ndarray, leg: np.ndarray, fps: float = CONTROL_FPS) -> float:
-  """|Phase| (deg, 0 to 180) between two (T,) swinging angles (module doc)."""
-  a, b = detrend(arm, fps), detrend(leg, fps)
-  if min(_spread(a), _spread(b)) < MIN_SWING_RAD:
-    return float("nan")
-  cross = np.sum(hilbert(a) * np.conj(hilbert(b)))
-  return float(abs(np.degrees(np.angle(cross))))
 
 
 def naturalness(

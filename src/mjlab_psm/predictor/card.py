@@ -32,6 +32,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     "## Data",
     "",
     f"- source: {data.get('source', '?')}",
+    *_sources(data),
     "- upper-body targets: "
     + (
       "raw joint angles"
@@ -74,6 +75,20 @@ def model_card(metadata: Mapping[str, Any]) -> str:
       "",
     ]
   return "\n".join(lines) + "\n"
+
+
+def _sources(data: Mapping[str, Any]) -> list[str]:
+  """One line per training source with its licence, and the left-out ones."""
+  lines = [
+    f"- trained on `{name}`: {len(s['train_clips'])} clips, {s['train_windows']} "
+    f"windows; licence: {s['licence'] or 'not stated'}"
+    for name, s in data.get("sources", {}).items()
+  ]
+  if data.get("left_out_sources"):
+    lines.append(
+      f"- left out (evaluation-only sources): {', '.join(data['left_out_sources'])}"
+    )
+  return lines
 
 
 def _selected(training: Mapping[str, Any]) -> str:
@@ -131,27 +146,89 @@ def _metrics(m: Mapping[str, Any] | None, split: str) -> list[str]:
     "",
     "| | predictor | mean pose | linear |",
     "|---|---|---|---|",
-    f"| upper-body RMSE (rad) | {m['upper_body_rmse']['predictor']:.4f} "
-    f"| {base['mean_pose']['upper_body_rmse']:.4f} "
+    f"| upper-body RMSE (rad) | {_num(m['upper_body_rmse']['predictor'])} "
+    f"| {_num(base['mean_pose']['upper_body_rmse'])} "
     f"| {_num(linear and linear['upper_body_rmse'])} |",
   ]
   for name, err in m["gait_error"].items():
     lines.append(
-      f"| {name} ({GAIT_UNITS.get(name, '?')}) | {err:.4f} "
-      f"| {base['mean_pose']['gait_error'][name]:.4f} "
+      f"| {name} ({GAIT_UNITS.get(name, '?')}) | {_num(err)} "
+      f"| {_num(base['mean_pose']['gait_error'][name])} "
       f"| {_num(linear and linear['gait_error'][name])} |"
     )
+  lines += _swing(m)
   lines += [
     "",
     f"Symmetry error (mean L2 of f(mirror x) - mirror f(x), raw units): "
     f"{m['symmetry_error']:.4f}",
     "",
-    "| upper-body joint | RMSE (rad) |",
-    "|---|---|",
+    "| upper-body joint | RMSE (rad) | swing error (rad) | zero swing (rad) |",
+    "|---|---|---|---|",
   ]
-  lines += [f"| {n} | {e:.4f} |" for n, e in m["upper_body_rmse"]["per_joint"].items()]
+  swing = m.get("swing_error") or {}
+  sp, zero = swing.get("predictor") or {}, swing.get("zero_swing") or {}
+  lines += [
+    f"| {n} | {_num(e)} | {_num(sp.get('per_joint', {}).get(n))} "
+    f"| {_num(zero.get('per_joint', {}).get(n))} |"
+    for n, e in m["upper_body_rmse"]["per_joint"].items()
+  ]
+  sources = m.get("sources", {})
+  if len(sources) > 1:
+    lines += ["", *_per_source(sources)]
   return lines
 
 
-def _num(x: float | None) -> str:
-  return "-" if x is None else f"{x:.4f}"
+def _swing(m: Mapping[str, Any]) -> list[str]:
+  """Rows of the posture-free figures (`posture_free`), where recorded."""
+  swing = m.get("swing_error")
+  if not swing:
+    return []
+  lin = swing["linear"]
+  lines = [
+    f"| swing error (rad; baseline: zero swing) | {_num(swing['predictor']['upper_body'])} "
+    f"| {_num(swing['zero_swing']['upper_body'])} | {_num(lin and lin['upper_body'])} |",
+  ]
+  for key, v in m.get("arm_swing", {}).items():
+    unit = "deg" if "phase" in key else "rad"
+    lines.append(
+      f"| {key} ({unit}; clip: {_num(v['clip'], 1 if unit == 'deg' else 4)}) "
+      f"| {_num(v['predictor'], 1 if unit == 'deg' else 4)} | - "
+      f"| {_num(v.get('linear'), 1 if unit == 'deg' else 4)} |"
+    )
+  return lines
+
+
+def _per_source(sources: Mapping[str, Any]) -> list[str]:
+  """One row per source: upper-body RMSE and swing error against their
+  baselines, step length, arm swing of forecast and clip."""
+  lines = [
+    "Per source (predictor / mean pose / linear; swing: predictor / zero swing "
+    "/ linear; arm swing and phase: predictor / clip):",
+    "",
+    "| source | windows | upper-body RMSE (rad) | swing error (rad) "
+    "| step_length (m) | shoulder swing L (rad) | arm-leg phase L (deg) |",
+    "|---|---|---|---|---|---|---|",
+  ]
+  for name, s in sources.items():
+    base, swing, arm = s["baselines"], s["swing_error"], s["arm_swing"]
+    lin, slin = base["linear"], swing["linear"]
+    lines.append(
+      f"| {name} | {s['windows']} "
+      f"| {_num(s['upper_body_rmse']['predictor'])} / "
+      f"{_num(base['mean_pose']['upper_body_rmse'])} / "
+      f"{_num(lin and lin['upper_body_rmse'])} "
+      f"| {_num(swing['predictor']['upper_body'])} / "
+      f"{_num(swing['zero_swing']['upper_body'])} / {_num(slin and slin['upper_body'])} "
+      f"| {_num(s['gait_error']['step_length'])} / "
+      f"{_num(base['mean_pose']['gait_error']['step_length'])} / "
+      f"{_num(lin and lin['gait_error']['step_length'])} "
+      f"| {_num(arm['shoulder_swing_left']['predictor'])} / "
+      f"{_num(arm['shoulder_swing_left']['clip'])} "
+      f"| {_num(arm['arm_leg_phase_left']['predictor'], 1)} / "
+      f"{_num(arm['arm_leg_phase_left']['clip'], 1)} |"
+    )
+  return lines
+
+
+def _num(x: float | None, digits: int = 4) -> str:
+  return "-" if x is None or x != x else f"{x:.{digits}f}"

@@ -2,13 +2,14 @@
 
 The .npz is produced by another module; this file is the single place that
 knows its layout, so a malformed file fails here with a clear message instead
-of as a shape error deep inside training.
+of as a shape error deep inside training. Files from before sources and
+masks existed load as one unnamed source that measured every channel.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -19,6 +20,8 @@ from mjlab_psm.constants import GAIT_NAMES, STD_FLOOR
 VELOCITY_DIM = 3
 """Trailing history channels (root vx, vy, wz) that bypass the GRU."""
 
+UNNAMED_SOURCE = "unnamed"
+"""The source of clips in a file that names none."""
 _GROUPS = ("history", "command", "target")
 _REQUIRED = (
   "history",
@@ -89,6 +92,22 @@ class PredictorDataset:
   upper_highpass_s: float | None = None
   """Set when the upper-body targets are swing only: mean pose + (angle - its
   centred moving average over this many seconds); None: raw angles."""
+  highpass_centre: np.ndarray | None = None
+  """The mean pose swing-only targets are centred on: the mean raw upper-body
+  angle over the windows built (None for raw targets and older files)."""
+  clip_sources: tuple[str, ...] = ()
+  """Each clip's source (`UNNAMED_SOURCE` for all where the file names none)."""
+  target_mask: np.ndarray | None = None
+  """(clips, target channels) bool: what each clip's source measured; None:
+  everything. Unmeasured channels hold the channel's mean."""
+  source_licences: Mapping[str, str] = field(default_factory=dict)
+  """Licence of each source, where its `source.json` states one."""
+  evaluation_only: tuple[str, ...] = ()
+  """Sources never to train on (`source.json`: "train": false)."""
+
+  def __post_init__(self) -> None:
+    if not self.clip_sources:
+      object.__setattr__(self, "clip_sources", (UNNAMED_SOURCE,) * len(self.clip_names))
 
   @property
   def num_windows(self) -> int:
@@ -109,6 +128,24 @@ class PredictorDataset:
     used = np.unique(self.clip_index)
     return tuple(sorted(self.clip_names[i] for i in used))
 
+  def clip_sources_of(self, names: Iterable[str]) -> tuple[str, ...]:
+    """The source of each named clip."""
+    return tuple(self.clip_sources[self.clip_names.index(n)] for n in names)
+
+  @property
+  def window_sources(self) -> np.ndarray:
+    """(N,) the source of each window."""
+    return np.asarray(self.clip_sources, dtype=object)[self.clip_index]
+
+  @property
+  def present_sources(self) -> tuple[str, ...]:
+    """Names of the sources that own at least one window, sorted."""
+    return tuple(sorted({self.clip_sources[i] for i in np.unique(self.clip_index)}))
+
+  def window_mask(self) -> np.ndarray | None:
+    """(N, target channels) bool: the measured target channels of each window."""
+    return None if self.target_mask is None else self.target_mask[self.clip_index]
+
   def normalization(self) -> dict[str, np.ndarray]:
     """Stats keyed like the model's buffers (`history_mean`, ...)."""
     out = {}
@@ -123,8 +160,19 @@ class PredictorDataset:
     unknown = sorted(set(names) - set(self.clip_names))
     if unknown:
       raise ValueError(f"{self.source}: unknown clips {unknown}")
-    ids = [self.clip_names.index(n) for n in names]
-    keep = np.isin(self.clip_index, ids)
+    return self.select_windows(
+      np.isin(self.clip_index, [self.clip_names.index(n) for n in names])
+    )
+
+  def select_sources(self, names: Iterable[str]) -> PredictorDataset:
+    """The windows of the named sources (metadata and statistics unchanged)."""
+    names = list(names)
+    unknown = sorted(set(names) - set(self.clip_sources))
+    if unknown:
+      raise ValueError(f"{self.source}: unknown sources {unknown}")
+    return self.select_windows(np.isin(self.window_sources, names))
+
+  def select_windows(self, keep: np.ndarray) -> PredictorDataset:
     return replace(
       self,
       history=self.history[keep],
@@ -134,10 +182,17 @@ class PredictorDataset:
     )
 
 
-def default_val_clips(clip_names: Iterable[str]) -> tuple[str, ...]:
-  """Hold out the last clip in sorted order; none if there is only one clip."""
-  names = sorted(set(clip_names))
-  return (names[-1],) if len(names) > 1 else ()
+def default_val_clips(
+  clip_names: Iterable[str], clip_sources: Iterable[str] | None = None
+) -> tuple[str, ...]:
+  """Hold out the last clip in sorted order of each source that has several
+  (`clip_sources`, one per name; None: all clips of one source)."""
+  names = list(clip_names)
+  sources = list(clip_sources) if clip_sources is not None else [""] * len(names)
+  by_source: dict[str, set[str]] = {}
+  for name, src in zip(names, sources, strict=True):
+    by_source.setdefault(src, set()).add(name)
+  return tuple(sorted(max(group) for group in by_source.values() if len(group) > 1))
 
 
 def split_by_clip(
@@ -160,15 +215,94 @@ def split_by_clip(
     raise ValueError(f"{ds.source}: no training clips left after holding out {val}")
   train_ds = ds.select_clips(train)
   stats = {g: _window_stats(getattr(train_ds, g)) for g in _GROUPS}
+  mask = train_ds.window_mask()
+  if mask is not None:
+    stats["target"] = _window_stats(train_ds.target, mask)
   train_ds = replace(train_ds, stats=stats)
   return train_ds, (replace(ds.select_clips(val), stats=stats) if val else None)
 
 
-def _window_stats(windows: np.ndarray) -> Stats:
-  """Per-channel mean and std over all windows and steps, as `data build` does."""
-  flat = windows.reshape(-1, windows.shape[-1]).astype(np.float64)
-  std = np.maximum(flat.std(0, ddof=1), STD_FLOOR)
-  return Stats(flat.mean(0).astype(np.float32), std.astype(np.float32))
+def _window_stats(windows: np.ndarray, mask: np.ndarray | None = None) -> Stats:
+  """Per-channel mean and std over all windows and steps, as `data build` does;
+  with a (N, channels) `mask`, over the measured windows of each channel."""
+  if mask is None:
+    flat = windows.reshape(-1, windows.shape[-1]).astype(np.float64)
+    std = np.maximum(flat.std(0, ddof=1), STD_FLOOR)
+    return Stats(flat.mean(0).astype(np.float32), std.astype(np.float32))
+  keep = np.broadcast_to(mask[:, None, :], windows.shape).reshape(-1, mask.shape[-1])
+  flat = windows.reshape(keep.shape).astype(np.float64)
+  count = keep.sum(0)
+  mean = (flat * keep).sum(0) / np.maximum(count, 1)
+  var = ((flat - mean) ** 2 * keep).sum(0) / np.maximum(count - 1, 1)
+  std = np.maximum(np.sqrt(var), STD_FLOOR)
+  return Stats(mean.astype(np.float32), std.astype(np.float32))
+
+
+def concat_datasets(parts: Iterable[PredictorDataset]) -> PredictorDataset:
+  """One dataset of several with the same channels, rates and targets (clip
+  names distinct); statistics of all their windows, and swing-only targets
+  moved onto the mean pose of all their windows: what `data build` gives for
+  the union of their clips."""
+  parts = list(parts)
+  first = parts[0]
+  if first.upper_highpass_s is not None:
+    if any(ds.highpass_centre is None for ds in parts):
+      raise ValueError("swing-only targets without upper_highpass_centre: rebuild them")
+    parts = _common_centre(parts)
+  for ds in parts[1:]:
+    if (
+      ds.history_names,
+      ds.command_names,
+      ds.target_names,
+      ds.fps,
+      ds.history_len,
+      ds.horizon,
+      ds.feature_version,
+      ds.robot,
+      ds.upper_highpass_s,
+    ) != (
+      first.history_names,
+      first.command_names,
+      first.target_names,
+      first.fps,
+      first.history_len,
+      first.horizon,
+      first.feature_version,
+      first.robot,
+      first.upper_highpass_s,
+    ):
+      raise ValueError(
+        f"{ds.source}: channels, rates or targets differ from {first.source}'s"
+      )
+  names = [n for ds in parts for n in ds.clip_names]
+  if len(set(names)) != len(names):
+    raise ValueError(f"clip names repeat across {[ds.source for ds in parts]}")
+  offsets = np.cumsum([0] + [len(ds.clip_names) for ds in parts[:-1]])
+  width = len(first.target_names)
+  masks = [
+    ds.target_mask
+    if ds.target_mask is not None
+    else np.ones((len(ds.clip_names), width), bool)
+    for ds in parts
+  ]
+  merged = replace(
+    first,
+    history=np.concatenate([ds.history for ds in parts]),
+    command=np.concatenate([ds.command for ds in parts]),
+    target=np.concatenate([ds.target for ds in parts]),
+    clip_index=np.concatenate(
+      [ds.clip_index + o for ds, o in zip(parts, offsets, strict=True)]
+    ),
+    clip_names=tuple(names),
+    clip_sources=tuple(s for ds in parts for s in ds.clip_sources),
+    target_mask=None if np.concatenate(masks).all() else np.concatenate(masks),
+    source_licences={k: v for ds in parts for k, v in ds.source_licences.items()},
+    evaluation_only=tuple(sorted({s for ds in parts for s in ds.evaluation_only})),
+    source=" + ".join(ds.source for ds in parts),
+  )
+  stats = {g: _window_stats(getattr(merged, g)) for g in _GROUPS}
+  stats["target"] = _window_stats(merged.target, merged.window_mask())
+  return replace(merged, stats=stats)
 
 
 def load_dataset(
@@ -241,6 +375,29 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
     if not np.isfinite(arr).all():
       fail(f"{key} contains non-finite values")
 
+  clip_sources = ()
+  if "clip_sources" in a:
+    clip_sources = tuple(str(n) for n in np.asarray(a["clip_sources"]).reshape(-1))
+    if len(clip_sources) != len(clip_names):
+      fail(f"clip_sources has {len(clip_sources)} entries for {len(clip_names)} clips")
+  target_mask = None
+  if "target_mask" in a:
+    target_mask = np.asarray(a["target_mask"], dtype=bool)
+    if target_mask.shape != (len(clip_names), dims["target"]):
+      fail(
+        f"target_mask must be ({len(clip_names)}, {dims['target']}), got {target_mask.shape}"
+      )
+    if target_mask.all():
+      target_mask = None
+  licences, evaluation_only = {}, ()
+  if "source_names" in a:
+    names_s = [str(n) for n in np.asarray(a["source_names"]).reshape(-1)]
+    lic = np.asarray(a.get("source_licences", [""] * len(names_s))).reshape(-1)
+    ok = np.asarray(a.get("source_trainable", [True] * len(names_s))).reshape(-1)
+    if len(lic) != len(names_s) or len(ok) != len(names_s):
+      fail("source_names, source_licences and source_trainable differ in length")
+    licences = {n: str(x) for n, x in zip(names_s, lic, strict=True)}
+    evaluation_only = tuple(n for n, t in zip(names_s, ok, strict=True) if not t)
   return PredictorDataset(
     history=history,
     command=command,
@@ -261,7 +418,36 @@ def _from_arrays(a: Mapping[str, Any], source: str) -> PredictorDataset:
     upper_highpass_s=(
       float(np.asarray(a["upper_highpass_s"])) if "upper_highpass_s" in a else None
     ),
+    clip_sources=clip_sources,
+    target_mask=target_mask,
+    highpass_centre=(
+      np.asarray(a["upper_highpass_centre"], dtype=np.float64)
+      if "upper_highpass_centre" in a
+      else None
+    ),
+    source_licences=licences,
+    evaluation_only=evaluation_only,
   )
+
+
+def _common_centre(parts: list[PredictorDataset]) -> list[PredictorDataset]:
+  """`parts` with their swing-only targets on one centre: each part's centre
+  weighted by its measured windows, channel by channel."""
+  nu = parts[0].num_upper
+  counts = []
+  for ds in parts:
+    mask = ds.window_mask()
+    counts.append(np.full(nu, ds.num_windows) if mask is None else mask[:, :nu].sum(0))
+  total = np.maximum(np.sum(counts, axis=0), 1)
+  centre = (
+    sum(c * ds.highpass_centre for c, ds in zip(counts, parts, strict=True)) / total
+  )
+  out = []
+  for ds in parts:
+    target = ds.target.astype(np.float64)
+    target[..., :nu] += centre - ds.highpass_centre
+    out.append(replace(ds, target=target.astype(np.float32), highpass_centre=centre))
+  return out
 
 
 def _mirror(

@@ -18,6 +18,7 @@ import torch
 from mjlab_psm.constants import GAIT_UNITS
 from mjlab_psm.predictor.dataset import PredictorDataset, load_dataset
 from mjlab_psm.predictor.loading import LoadedPredictor, load_predictor
+from mjlab_psm.predictor.posture_free import arm_swing, clip_centred
 
 _CHUNK = 8192
 """Windows per chunk when building ridge features (bounds float64 memory)."""
@@ -32,16 +33,23 @@ def evaluate_predictor(
   ridge_alpha: float = 1.0,
   batch_size: int = 4096,
 ) -> dict[str, Any]:
-  """Errors of `predictor` on all windows of `clips` (default: all) of `data`.
+  """Errors of `predictor` on all windows of `clips` (default: all) of `data`,
+  over all of them and per source (`sources`, each with the same keys).
 
   - upper_body_rmse: RMSE (rad) over windows, horizon steps and joints, plus
-    per joint.
+    per joint. Joints a window's source did not measure count nowhere (a
+    per-joint figure is None where no window measured the joint).
   - gait_error: RMSE per gait descriptor, in the descriptor's unit.
   - baselines.mean_pose: always predict the training target mean (from the
     predictor's normalisation stats). baselines.linear: ridge regression
     (alpha `ridge_alpha` on normalised features) from flattened normalised
     history + command to flattened targets, fitted on `train_data`; None
     without `train_data`.
+  - swing_error: the same RMSE with each clip's mean removed from target and
+    forecast alike (`posture_free`), of the predictor, of the zero-swing
+    baseline (the clip's mean pose) and of the linear baseline.
+  - arm_swing: shoulder swing (rad) and arm-leg phase (deg) of the clip and of
+    the one-step-ahead forecasts (`posture_free.arm_swing`).
   - symmetry_error: mean over windows of the L2 norm, over the full
     (horizon x 25) output in raw units, of f(mirror(x)) - mirror(f(x)).
   """
@@ -51,17 +59,12 @@ def evaluate_predictor(
   if clips is not None:
     ds = ds.select_clips(clips)
   _check_compatible(predictor, ds)
-  num_upper = ds.num_upper
-  names = ds.target_names
 
   pred = predict_windows(predictor, ds.history, ds.command, batch_size)
-  target = ds.target.astype(np.float64)
-  mean_pose = np.broadcast_to(predictor.normalization("target_mean"), target.shape)
   linear = None
   if train_data is not None:
     ridge = _fit_ridge(predictor, load_dataset(train_data), ridge_alpha)
-    linear = _summary(_ridge_predict(predictor, ds, ridge) - target, names, num_upper)
-
+    linear = _ridge_predict(predictor, ds, ridge)
   m_hist = predictor.mirror("history")
   m_cmd = predictor.mirror("command")
   m_tgt = predictor.mirror("target")
@@ -71,38 +74,114 @@ def evaluate_predictor(
   sym = np.linalg.norm(
     (pred_of_mirror - m_tgt.apply(pred)).reshape(len(pred), -1), axis=1
   )
+  forecasts = _Forecasts(pred, linear, predictor.normalization("target_mean"), sym)
+  result = _figures(ds, forecasts, np.ones(ds.num_windows, dtype=bool))
+  sources = ds.window_sources
+  result["sources"] = {
+    name: _figures(ds, forecasts, sources == name) for name in ds.present_sources
+  }
+  return result
 
-  result = _summary(pred - target, names, num_upper)
+
+@dataclass(frozen=True, eq=False)
+class _Forecasts:
+  predictor: np.ndarray
+  linear: np.ndarray | None
+  mean_pose: np.ndarray
+  symmetry: np.ndarray
+
+
+def _figures(ds: PredictorDataset, f: _Forecasts, rows: np.ndarray) -> dict[str, Any]:
+  """`evaluate_predictor`'s figures on the windows `rows` of `ds`."""
+  part = ds.select_windows(rows)
+  names, nu = ds.target_names, ds.num_upper
+  target = part.target.astype(np.float64)
+  mask = part.window_mask()
+  keep = np.ones((part.num_windows, len(names)), bool) if mask is None else mask
+  pred = f.predictor[rows]
+  linear = None if f.linear is None else f.linear[rows]
+  mean_pose = np.broadcast_to(f.mean_pose, target.shape)
+  centred = clip_centred(target, part.clip_index)
+
+  def swing(forecast: np.ndarray | None) -> dict[str, Any] | None:
+    if forecast is None:
+      return None
+    err = clip_centred(forecast, part.clip_index) - centred
+    return {
+      "upper_body": _rmse(err[..., :nu], keep[:, :nu]),
+      "per_joint": _per_channel(err, keep, names[:nu]),
+    }
+
+  zero = swing(target - centred)
+  arm = arm_swing(
+    part, {"predictor": pred, **({} if linear is None else {"linear": linear})}
+  )
+  sym = f.symmetry[rows]
   return {
-    "windows": ds.num_windows,
-    "clips": list(ds.present_clips),
+    "windows": part.num_windows,
+    "clips": list(part.present_clips),
+    "unmeasured_joints": [n for i, n in enumerate(names[:nu]) if not keep[:, i].any()],
     "upper_body_rmse": {
-      "predictor": result["upper_body_rmse"],
-      "per_joint": _per_channel(pred - target, names[:num_upper]),
+      "predictor": _rmse((pred - target)[..., :nu], keep[:, :nu]),
+      "per_joint": _per_channel(pred - target, keep, names[:nu]),
     },
-    "gait_error": result["gait_error"],
+    "gait_error": _per_channel(pred - target, keep, names[nu:], start=nu),
     "baselines": {
-      "mean_pose": _summary(mean_pose - target, names, num_upper),
-      "linear": linear,
+      "mean_pose": _summary(mean_pose - target, keep, names, nu),
+      "linear": None if linear is None else _summary(linear - target, keep, names, nu),
     },
+    "swing_error": {
+      "predictor": swing(pred),
+      "zero_swing": zero,
+      "linear": swing(linear),
+    },
+    "arm_swing": arm,
     "symmetry_error": float(sym.mean()) if len(sym) else float("nan"),
   }
 
 
 def format_table(results: Mapping[str, Any]) -> str:
-  """Human-readable summary of `evaluate_predictor`'s result."""
+  """Human-readable summary of `evaluate_predictor`'s result, then one block
+  per source where there are several."""
+  lines = _table(results)
+  sources = results.get("sources", {})
+  if len(sources) > 1:
+    for name, part in sources.items():
+      lines += ["", f"== source {name}", *_table(part)]
+  return "\n".join(lines)
+
+
+def _table(results: Mapping[str, Any]) -> list[str]:
   ub = results["upper_body_rmse"]
   base = results["baselines"]
   linear = base["linear"]
   lines = [
     f"windows: {results['windows']}  clips: {', '.join(results['clips'])}",
+  ]
+  if results.get("unmeasured_joints"):
+    lines.append(f"unmeasured (left out): {', '.join(results['unmeasured_joints'])}")
+  lines += [
     "",
     f"{'upper-body RMSE (rad)':<28}{'predictor':>11}{'mean pose':>11}{'linear':>11}",
-    f"{'all joints':<28}{ub['predictor']:>11.4f}"
-    f"{base['mean_pose']['upper_body_rmse']:>11.4f}"
+    f"{'all joints':<28}{_fmt(ub['predictor']):>11}"
+    f"{_fmt(base['mean_pose']['upper_body_rmse']):>11}"
     f"{_fmt(linear and linear['upper_body_rmse']):>11}",
   ]
-  lines += [f"  {name:<26}{err:>11.4f}" for name, err in ub["per_joint"].items()]
+  lines += [f"  {name:<26}{_fmt(err):>11}" for name, err in ub["per_joint"].items()]
+  swing = results.get("swing_error")
+  if swing:
+    sp, zero, lin = swing["predictor"], swing["zero_swing"], swing["linear"]
+    lines += [
+      "",
+      f"{'swing error (rad)':<28}{'predictor':>11}{'zero swing':>11}{'linear':>11}",
+      f"{'all joints':<28}{_fmt(sp['upper_body']):>11}{_fmt(zero['upper_body']):>11}"
+      f"{_fmt(lin and lin['upper_body']):>11}",
+    ]
+    lines += [
+      f"  {name:<26}{_fmt(err):>11}{_fmt(zero['per_joint'][name]):>11}"
+      f"{_fmt(lin and lin['per_joint'][name]):>11}"
+      for name, err in sp["per_joint"].items()
+    ]
   lines += [
     "",
     f"{'gait descriptor RMSE':<28}{'predictor':>11}{'mean pose':>11}{'linear':>11}",
@@ -110,15 +189,24 @@ def format_table(results: Mapping[str, Any]) -> str:
   for name, err in results["gait_error"].items():
     label = f"{name} ({GAIT_UNITS.get(name, '?')})"
     lines.append(
-      f"  {label:<26}{err:>11.4f}{base['mean_pose']['gait_error'][name]:>11.4f}"
+      f"  {label:<26}{_fmt(err):>11}{_fmt(base['mean_pose']['gait_error'][name]):>11}"
       f"{_fmt(linear and linear['gait_error'][name]):>11}"
     )
+  arm = results.get("arm_swing")
+  if arm:
+    lines += ["", f"{'arm swing':<28}{'clip':>11}{'predictor':>11}{'linear':>11}"]
+    for key, values in arm.items():
+      unit = "deg" if "phase" in key else "rad"
+      lines.append(
+        f"  {key + f' ({unit})':<26}{_fmt(values['clip']):>11}"
+        f"{_fmt(values['predictor']):>11}{_fmt(values.get('linear')):>11}"
+      )
   lines += ["", f"symmetry error (mean L2, raw units): {results['symmetry_error']:.4f}"]
-  return "\n".join(lines)
+  return lines
 
 
 def _fmt(x: float | None) -> str:
-  return "-" if x is None else f"{x:.4f}"
+  return "-" if x is None or not np.isfinite(x) else f"{x:.4f}"
 
 
 def _check_compatible(p: LoadedPredictor, ds: PredictorDataset) -> None:
@@ -157,18 +245,31 @@ def predict_windows(
   return np.concatenate(out)
 
 
-def _rmse(err: np.ndarray) -> float:
-  return float(np.sqrt(np.mean(np.square(err)))) if err.size else float("nan")
+def _rmse(err: np.ndarray, keep: np.ndarray) -> float | None:
+  """RMSE of (N, K, C) errors over the channels `keep` (N, C) marks measured;
+  None where it marks none (NaN for no windows at all)."""
+  if not err.size:
+    return float("nan")
+  weight = np.broadcast_to(keep[:, None, :], err.shape)
+  count = weight.sum()
+  return float(np.sqrt(np.sum(np.square(err) * weight) / count)) if count else None
 
 
-def _per_channel(err: np.ndarray, names: Iterable[str]) -> dict[str, float]:
-  return {n: _rmse(err[..., i]) for i, n in enumerate(names)}
-
-
-def _summary(err: np.ndarray, names: tuple[str, ...], num_upper: int) -> dict[str, Any]:
+def _per_channel(
+  err: np.ndarray, keep: np.ndarray, names: Iterable[str], start: int = 0
+) -> dict[str, float | None]:
   return {
-    "upper_body_rmse": _rmse(err[..., :num_upper]),
-    "gait_error": _per_channel(err[..., num_upper:], names[num_upper:]),
+    n: _rmse(err[..., start + i : start + i + 1], keep[:, start + i : start + i + 1])
+    for i, n in enumerate(names)
+  }
+
+
+def _summary(
+  err: np.ndarray, keep: np.ndarray, names: tuple[str, ...], num_upper: int
+) -> dict[str, Any]:
+  return {
+    "upper_body_rmse": _rmse(err[..., :num_upper], keep[:, :num_upper]),
+    "gait_error": _per_channel(err, keep, names[num_upper:], start=num_upper),
   }
 
 

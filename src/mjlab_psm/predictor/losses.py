@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 from torch import Tensor
 
@@ -36,6 +38,8 @@ class LossWeights:
   smooth_waist: float
   smooth_foot: float
   smooth_duty: float
+  joint_weights: Mapping[str, float] = field(default_factory=dict)
+  """Weight of the upper-body joints whose name contains a key; others 1."""
 
 
 class PredictorLoss:
@@ -43,7 +47,9 @@ class PredictorLoss:
 
   With prediction p and target y of shape (B, K, D), K the horizon:
 
-  - upper = mean over b, k, upper-body joints j of (p - y)^2
+  - upper = mean over b, k, upper-body joints j of (p - y)^2, weighted by
+    w_j m_bj: w the `joint_weights`, m whether window b's source measured
+    joint j (unmeasured joints count nothing)
   - gait = mean over b, k, gait descriptors d of (p - y)^2
   - sym = mean over b, k, channels of (f(M_in z) - M_out f(z))^2, M the
     normalised-space mirrors (`NormalizedMirror`), z the noisy input
@@ -70,6 +76,13 @@ class PredictorLoss:
     names = ds.target_names
     waist = [i for i, n in enumerate(names[: self.num_upper]) if "waist" in n]
     foot = ("left_foot_pitch", "right_foot_pitch", "left_foot_yaw", "right_foot_yaw")
+    weight = [
+      float(np.prod([w for key, w in weights.joint_weights.items() if key in n]))
+      for n in names[: self.num_upper]
+    ]
+    self.joint_weight = (
+      torch.tensor(weight, device=device) if any(w != 1.0 for w in weight) else None
+    )
     self.waist = torch.tensor(waist, dtype=torch.long, device=device)
     self.foot = torch.tensor([names.index(n) for n in foot], device=device)
     self.duty = torch.tensor([names.index("duty_cycle")], device=device)
@@ -81,7 +94,9 @@ class PredictorLoss:
     command: Tensor,
     target: Tensor,
     lambda_sym: float,
+    mask: Tensor | None = None,
   ) -> dict[str, Tensor]:
+    """`mask` (B, target channels): the measured channels of each window."""
     w = self.weights
     batch = history.shape[0]
     if lambda_sym > 0.0:
@@ -95,7 +110,17 @@ class PredictorLoss:
       pred = model.forward_normalized(history, command)
       sym = pred.new_zeros(())
     sq = (pred - target).square()
-    upper = sq[..., : self.num_upper].mean()
+    nu = self.num_upper
+    if mask is None and self.joint_weight is None:
+      upper = sq[..., :nu].mean()
+    else:
+      weight = sq.new_ones(sq.shape[0], 1, nu)
+      if mask is not None:
+        weight = weight * mask[:, None, :nu]
+      if self.joint_weight is not None:
+        weight = weight * self.joint_weight
+      weight = weight.expand_as(sq[..., :nu])
+      upper = (sq[..., :nu] * weight).sum() / weight.sum().clamp_min(1e-12)
     gait = sq[..., self.num_upper :].mean()
     duty = pred[..., self.duty]
     reg = (

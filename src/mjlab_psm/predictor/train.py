@@ -63,8 +63,11 @@ def train(
   """
   cfg = cfg or TrainConfig()
   ds = load_dataset(data)
+  left_out = tuple(s for s in ds.present_sources if s in ds.evaluation_only)
+  if left_out:
+    ds = ds.select_sources(s for s in ds.present_sources if s not in left_out)
   val_clips = (
-    default_val_clips(ds.present_clips)
+    default_val_clips(ds.present_clips, ds.clip_sources_of(ds.present_clips))
     if cfg.val_clips is None
     else tuple(cfg.val_clips)
   )
@@ -127,7 +130,7 @@ def train(
     "final_train_losses": last_train,
     "metrics": metrics,
     "metrics_split": split,
-    "data": _data_summary(ds, train_ds, val_ds),
+    "data": _data_summary(ds, train_ds, val_ds, left_out),
   }
   metadata = predictor_metadata(
     train_ds, model_cfg, training=training, calibration=calibration
@@ -197,10 +200,23 @@ def _run(
 
 
 def _data_summary(
-  ds: PredictorDataset, train_ds: PredictorDataset, val_ds: PredictorDataset | None
+  ds: PredictorDataset,
+  train_ds: PredictorDataset,
+  val_ds: PredictorDataset | None,
+  left_out: tuple[str, ...],
 ) -> dict[str, Any]:
+  sources = {}
+  for name in train_ds.present_sources:
+    part = train_ds.select_sources([name])
+    sources[name] = {
+      "licence": ds.source_licences.get(name, ""),
+      "train_clips": list(part.present_clips),
+      "train_windows": part.num_windows,
+    }
   return {
     "source": ds.source,
+    "sources": sources,
+    "left_out_sources": list(left_out),
     "train_clips": list(train_ds.present_clips),
     "val_clips": list(val_ds.present_clips) if val_ds is not None else [],
     "train_windows": train_ds.num_windows,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,10 +30,19 @@ class TrainConfig:
   smooth_waist: float = 1e-2
   smooth_foot: float = 1e-2
   smooth_duty: float = 1e-2
+  joint_weights: dict[str, float] = field(default_factory=dict)
+  """Loss weight of the upper-body joints whose name contains a key (e.g.
+  {"wrist": 0.25}), the others 1: to discount joints whose motion is more the
+  retargeting's convention than the subject's."""
+  source_balance: float = 0.0
+  """Windows are drawn with probability proportional to (windows of their
+  source)^-source_balance: 0 draws every window alike, so sources weigh by
+  their size; 1 draws every source alike."""
   seed: int = 0
   device: str = "cpu"
   val_clips: tuple[str, ...] | None = None
-  """Held-out clip names; None holds out the last clip in sorted order."""
+  """Held-out clip names; None holds out the last clip in sorted order of
+  every source with more than one (`default_val_clips`)."""
   calibrate: bool = False
   """After training, fit per-channel shrinkage toward the training mean on the
   held-out clips (`calibration.fit_calibration`); the exported file applies

@@ -45,9 +45,20 @@ class Trainer:
     self.best: dict[str, Any] | None = None
     """{"step", "loss", "model"}: the lowest validation loss seen so far."""
     weights = LossWeights(
-      cfg.lambda_body, cfg.smooth_waist, cfg.smooth_foot, cfg.smooth_duty
+      cfg.lambda_body,
+      cfg.smooth_waist,
+      cfg.smooth_foot,
+      cfg.smooth_duty,
+      cfg.joint_weights,
     )
     self.loss = PredictorLoss(ds, weights, self.device)
+    self.mask = window_mask(ds, self.device)
+    self.sample_weight = None
+    if cfg.source_balance:
+      sources = ds.window_sources
+      counts = {name: int((sources == name).sum()) for name in set(sources)}
+      weight = [counts[name] ** -cfg.source_balance for name in sources]
+      self.sample_weight = torch.tensor(weight, device=self.device)
     with torch.no_grad():
       self.history, self.command = self.model.normalize_inputs(
         torch.as_tensor(ds.history, device=self.device),
@@ -59,19 +70,30 @@ class Trainer:
     if len(self.history) == 0:
       raise ValueError(f"{ds.source}: no training windows")
 
+  def sample(self, count: int) -> torch.Tensor:
+    """Indices of `count` windows drawn with replacement (`source_balance`)."""
+    if self.sample_weight is None:
+      return torch.randint(
+        len(self.history), (count,), generator=self.generator, device=self.device
+      )
+    return torch.multinomial(
+      self.sample_weight, count, replacement=True, generator=self.generator
+    )
+
   def update(self) -> dict[str, torch.Tensor]:
     """One optimiser step; returns detached loss terms (no host sync)."""
     cfg, gen = self.cfg, self.generator
-    idx = torch.randint(
-      len(self.history), (cfg.batch_size,), generator=gen, device=self.device
-    )
+    idx = self.sample(cfg.batch_size)
     history, command, target = self.history[idx], self.command[idx], self.target[idx]
+    mask = None if self.mask is None else self.mask[idx]
     if cfg.mirror_augment:
       flip = torch.rand(cfg.batch_size, generator=gen, device=self.device) < 0.5
       m = self.loss
       history = torch.where(flip[:, None, None], m.mirror_history(history), history)
       command = torch.where(flip[:, None], m.mirror_command(command), command)
       target = torch.where(flip[:, None, None], m.mirror_target(target), target)
+      if mask is not None:
+        mask = torch.where(flip[:, None], mask[:, m.mirror_target.perm], mask)
     if cfg.input_noise_std > 0:
       history = history + cfg.input_noise_std * torch.randn(
         history.shape, generator=gen, device=self.device
@@ -80,7 +102,7 @@ class Trainer:
         command.shape, generator=gen, device=self.device
       )
     lambda_sym = cfg.lambda_sym(self.step)
-    terms = self.loss(self.model, history, command, target, lambda_sym)
+    terms = self.loss(self.model, history, command, target, lambda_sym, mask)
     self.optimizer.zero_grad(set_to_none=True)
     terms["total"].backward()
     grad_norm = torch.nn.utils.clip_grad_norm_(self.model.parameters(), cfg.grad_clip)
@@ -103,10 +125,18 @@ class Trainer:
     target = self.model.normalize_target(
       torch.as_tensor(val_ds.target, device=self.device)
     )
+    mask = window_mask(val_ds, self.device)
     total = torch.zeros((), device=self.device)
     for i in range(0, len(history), batch_size):
       batch = slice(i, i + batch_size)
-      terms = self.loss(self.model, history[batch], command[batch], target[batch], 0.0)
+      terms = self.loss(
+        self.model,
+        history[batch],
+        command[batch],
+        target[batch],
+        0.0,
+        None if mask is None else mask[batch],
+      )
       data = terms["upper"] + self.cfg.lambda_body * terms["gait"]
       total = total + data * len(history[batch])
     self.model.train()
@@ -159,6 +189,12 @@ class Trainer:
         stacklevel=2,
       )
       self.generator.manual_seed(self.cfg.seed + self.step)
+
+
+def window_mask(ds: PredictorDataset, device: torch.device) -> torch.Tensor | None:
+  """(N, target channels) bool on `device`: what each window's source measured."""
+  mask = ds.window_mask()
+  return None if mask is None else torch.as_tensor(mask, device=device)
 
 
 def checkpoint_path(out: Path, step: int) -> Path:

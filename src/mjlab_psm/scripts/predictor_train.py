@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
@@ -23,7 +24,7 @@ class PredictorTrain:
   """Train the motion predictor and export it (TorchScript + model card)."""
 
   data: Path
-  """Windows (.npz from `data build`), a directory of clips or one .csv clip."""
+  """Windows (.npz from `data build`), a directory of clips (one source, or a folder of sources: docs/data.md) or one clip file."""
   out: Path
   """Output directory: predictor.pt, predictor.md, checkpoints/, tensorboard/."""
   updates: int = 45_000
@@ -33,13 +34,19 @@ class PredictorTrain:
   seed: int = 0
   """Initialisation and window-sampling seed."""
   exclude: Annotated[tuple[str, ...], EMPTY_BY_DEFAULT] = ()
-  """Clip names to leave out when --data is a directory (held-out clips)."""
+  """Clip or source names to leave out when --data is a directory (held-out clips)."""
   val_clips: Annotated[tuple[str, ...], EMPTY_BY_DEFAULT] = ()
-  """Validation clips (split by clip); empty: the last training clip."""
+  """Validation clips (split by clip); empty: the last training clip of each source with several."""
   symmetry: bool = True
   """The mirror-symmetry loss; `--no-symmetry` is the ablation without it."""
   mirror_augment: bool = False
   """Mirror each sampled window with probability 1/2 (`TrainConfig.mirror_augment`)."""
+  source_balance: float = 0.0
+  """Draw windows with probability proportional to (windows of their source)^-this: 0 weighs sources by their size, 1 draws every source alike (`TrainConfig.source_balance`)."""
+  joint_weights: Annotated[dict[str, float], EMPTY_BY_DEFAULT] = dataclasses.field(
+    default_factory=dict
+  )
+  """Upper-body loss weight of the joints whose name contains a key, e.g. `--joint-weights wrist 0.25`; others 1 (`TrainConfig.joint_weights`)."""
   center_history: bool = False
   """Feed the GRU each window's joints minus their window mean (a new model; ignored with --resume-from, which keeps the checkpoint's model config)."""
   calibrate: bool = False
@@ -70,6 +77,8 @@ def run(args: PredictorTrain) -> None:
     calibrate=args.calibrate,
     keep_best=not args.keep_last,
     mirror_augment=args.mirror_augment,
+    source_balance=args.source_balance,
+    joint_weights=dict(args.joint_weights),
   )
   from mjlab_psm.features.dataset import windows_source
 
