@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
   "data clear-contacts": ("data_clear_contacts", "DataClearContacts"),
   "predictor train": ("predictor_train", "PredictorTrain"),
   "predictor eval": ("predictor_eval", "PredictorEval"),
+  "predictor posture": ("predictor_posture", "PredictorPosture"),
   "eval": ("eval", "Eval"),
   "reward-balance": ("reward_balance", "RewardBalance"),
   "render": ("render", "Render"),

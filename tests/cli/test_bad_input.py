@@ -130,6 +130,10 @@ CASES = {
     "predictor eval --clips {missing}",
     "--clips {missing}: no such windows file",
   ),
+  "missing windows to fit a posture head on": (
+    "predictor posture --data {missing} --out {out}/p.pt",
+    "--data {missing}: no such windows file",
+  ),
   "a predictor that is a text file": (
     "train --predictor {text} --log-root {out}",
     "{text}: not a readable predictor file",

@@ -67,6 +67,7 @@ def model_card(metadata: Mapping[str, Any]) -> str:
     "",
   ]
   lines += _calibration(metadata.get("calibration"), metadata["target_names"])
+  lines += _posture(metadata.get("posture"))
   lines += _metrics(metrics, f"{training.get('metrics_split', '?')} split")
   if highpass is not None and metrics:
     lines += [
@@ -75,6 +76,29 @@ def model_card(metadata: Mapping[str, Any]) -> str:
       "",
     ]
   return "\n".join(lines) + "\n"
+
+
+def _posture(p: Mapping[str, Any] | None) -> list[str]:
+  """The posture head's section (`posture.fit_posture`), where fitted."""
+  if not p:
+    return []
+  lines = [
+    "## Posture head",
+    "",
+    "The forecast's upper body is its swing plus a posture forecast from the "
+    "window-mean lower-body history (`predictor/posture.py`): ridge "
+    f"{p['ridge']:g}, windows weighted by (windows of their source)^-"
+    f"{p['source_balance']:g}, fitted on raw windows of:",
+    "",
+  ]
+  licences = p.get("licences", {})
+  for name, s in p["sources"].items():
+    lines.append(
+      f"- `{name}`: {s['windows']} windows; licence: {licences.get(name) or 'not stated'}"
+    )
+  if p.get("left_out_sources"):
+    lines.append(f"- left out (evaluation-only): {', '.join(p['left_out_sources'])}")
+  return [*lines, ""]
 
 
 def _sources(data: Mapping[str, Any]) -> list[str]:

@@ -26,7 +26,11 @@ from mjlab_psm.predictor.export import (
   METADATA_FILE,
   STATE_DICT_FORMAT,
 )
-from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
+from mjlab_psm.predictor.model import (
+  MotionPredictor,
+  PredictorConfig,
+  with_default_buffers,
+)
 
 REQUIRED_METADATA = (
   "format_version",
@@ -232,7 +236,7 @@ def _rebuild(
     fields["mlp_hidden"] = tuple(fields["mlp_hidden"])
   try:
     model = MotionPredictor(PredictorConfig(**fields))
-    model.load_state_dict(state)
+    model.load_state_dict(with_default_buffers(model, state))
   except (TypeError, ValueError, RuntimeError) as e:
     raise fail(f"its weights do not fit its model_config: {e}") from e
   return model.requires_grad_(False)
@@ -259,3 +263,15 @@ def _smoke_test(p: LoadedPredictor, fail: Any) -> None:
   expected = (1, p.horizon, len(p.target_names))
   if tuple(out.shape) != expected:
     raise fail(f"module returns {tuple(out.shape)}, metadata implies {expected}")
+
+
+def eager_model(p: LoadedPredictor) -> MotionPredictor:
+  """An eager copy of a loaded predictor's network (TorchScript or not), with
+  its buffers, to change and export again."""
+  cfg = dict(p.metadata["model_config"])
+  if "mlp_hidden" in cfg:
+    cfg["mlp_hidden"] = tuple(cfg["mlp_hidden"])
+  model = MotionPredictor(PredictorConfig(**cfg))
+  state = {k: v.detach().cpu() for k, v in p.module.state_dict().items()}
+  model.load_state_dict(with_default_buffers(model, state))
+  return model

@@ -48,7 +48,9 @@ class MotionPredictor(nn.Module):
   returns raw targets (B, horizon, 25); normalisation stats are buffers, so the
   exported file is self-contained. Training works on `forward_normalized`.
   `forward` also applies `output_scale`, per-channel shrinkage of the forecast
-  toward `target_mean` (ones until `train` calibrates it on held-out clips).
+  toward `target_mean` (ones until `train` calibrates it on held-out clips),
+  and adds the posture head, an affine map of the window-mean normalised
+  history (zeros until `predictor posture` fits it: `posture.py`).
 
   The GRU is a stack of one-layer `nn.GRU`s. Eagerly they run as usual (with
   cuDNN's flattened weights on GPU); scripted, each runs through `torch.gru` on
@@ -104,6 +106,19 @@ class MotionPredictor(nn.Module):
         raise ValueError(f"{name} must have shape ({sizes[group]},), got {value.shape}")
       self.register_buffer(name, value.clone())
     self.register_buffer("output_scale", torch.ones(cfg.target_dim))
+    self.register_buffer("posture_weight", torch.zeros(cfg.history_dim, cfg.target_dim))
+    self.register_buffer("posture_bias", torch.zeros(cfg.target_dim))
+
+  def set_posture(self, weight: np.ndarray | Tensor, bias: np.ndarray | Tensor) -> None:
+    """Forecast gains `mean_t(normalised history) @ weight + bias` (`posture.py`)."""
+    for name, value in (("posture_weight", weight), ("posture_bias", bias)):
+      buffer = getattr(self, name)
+      value = torch.as_tensor(value, dtype=torch.float32)
+      if value.shape != buffer.shape:
+        raise ValueError(
+          f"{name} must have shape {tuple(buffer.shape)}, got {tuple(value.shape)}"
+        )
+      buffer.copy_(value)
 
   def set_output_scale(self, scale: np.ndarray | Tensor) -> None:
     """Forecast becomes target_mean + scale * (uncalibrated - target_mean)."""
@@ -156,4 +171,16 @@ class MotionPredictor(nn.Module):
       raise ValueError("command must be (batch, command_dim)")
     h, c = self.normalize_inputs(history, command)
     scale = self.target_std * self.output_scale
-    return self.forward_normalized(h, c) * scale + self.target_mean
+    posture = h.mean(dim=1) @ self.posture_weight + self.posture_bias
+    return self.forward_normalized(h, c) * scale + (self.target_mean + posture)[:, None]
+
+
+def with_default_buffers(model: MotionPredictor, state: Mapping[str, Tensor]) -> dict:
+  """`state` with the buffers it lacks (older files) filled as they meant:
+  no calibration and no posture head."""
+  defaults = {
+    "output_scale": torch.ones_like(model.output_scale),
+    "posture_weight": torch.zeros_like(model.posture_weight),
+    "posture_bias": torch.zeros_like(model.posture_bias),
+  }
+  return {**defaults, **state}

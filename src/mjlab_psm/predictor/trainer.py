@@ -17,7 +17,11 @@ import torch
 
 from mjlab_psm.predictor.dataset import PredictorDataset
 from mjlab_psm.predictor.losses import LossWeights, PredictorLoss
-from mjlab_psm.predictor.model import MotionPredictor, PredictorConfig
+from mjlab_psm.predictor.model import (
+  MotionPredictor,
+  PredictorConfig,
+  with_default_buffers,
+)
 from mjlab_psm.predictor.train_config import TrainConfig
 
 CHECKPOINT_FORMAT = 1
@@ -169,15 +173,15 @@ class Trainer:
     }
 
   def load_state_dict(self, state: Mapping[str, Any]) -> None:
-    # Checkpoints from before calibration existed lack output_scale; training
-    # always runs uncalibrated, so ones is what they meant.
-    ones = {"output_scale": torch.ones_like(self.model.output_scale)}
-    self.model.load_state_dict({**ones, **state["model"]})
+    # Checkpoints from before calibration and the posture head existed lack
+    # their buffers; training runs without either, as those files meant.
+    self.model.load_state_dict(with_default_buffers(self.model, state["model"]))
     self.optimizer.load_state_dict(state["optimizer"])
     self.step = int(state["step"])
     self.best = state.get("best")
     if self.best is not None:
-      self.best = {**self.best, "model": {**ones, **self.best["model"]}}
+      model = with_default_buffers(self.model, self.best["model"])
+      self.best = {**self.best, "model": model}
     if state["generator_device"] == self.device.type:
       self.generator.set_state(state["generator"])
     else:
