@@ -52,3 +52,31 @@ def test_bundled_predictor_beats_both_baselines_on_held_out_clips(
   assert sorted(results["clips"]) == sorted(HELD_OUT)
   assert rmse < base["mean_pose"]["upper_body_rmse"]
   assert rmse < base["linear"]["upper_body_rmse"]
+
+
+@pytest.mark.slow
+def test_multi_source_predictor_beats_the_baselines_on_a_source_none_fitted_on(
+  shared_clips_dir, run_psm, tmp_path
+):
+  """humanoid-gym's ACCAD walks (evaluation only: no licence), beside the
+  LAFAN1 clips in `../shared/data` (docs/data.md): the forecast's posture and
+  its swing both beat their baselines on a retargeting no one here fitted on."""
+  clips = shared_clips_dir.parent / "humanoid_gym_g1_walk"
+  if not clips.is_dir():
+    pytest.skip(f"missing data: no humanoid-gym clips in {clips} (docs/data.md)")
+  path = bundled_predictor_path().with_name("predictor_g1_sources.pt")
+  posture = load_predictor(path).metadata.get("posture")
+  assert posture and "humanoid_gym" not in posture["sources"]
+  assert not set(HELD_OUT) & set(posture["clips"])
+  out = tmp_path / "eval.json"
+  run_psm(
+    *("predictor", "eval", "--clips", str(clips), "--json", str(out)),
+    *("--predictor", str(path)),
+    *("--train-data", str(shared_clips_dir)),
+  )
+  results = json.loads(out.read_text())
+  rmse, base = results["upper_body_rmse"]["predictor"], results["baselines"]
+  assert rmse < base["mean_pose"]["upper_body_rmse"]
+  assert rmse < base["linear"]["upper_body_rmse"]
+  swing = results["swing_error"]
+  assert swing["predictor"]["upper_body"] < swing["zero_swing"]["upper_body"]
