@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Issue 4's GPU figures in one device call, after ../shared/gpu's setup
-# (results/README.md, "Reproduce on the device"): the CUDA-graph check with
-# compiled kernels, PSM vs Vanilla iteration time with what ran, then the
+# PSM's GPU speed figures in one command, after ../shared/gpu's setup
+# (docs/gpu.md, "On a GPU machine without network access"): the CUDA-graph
+# check with compiled kernels, PSM vs Vanilla iteration time with what ran, then the
 # check without compiled kernels. Each output lands in $OUT (or ./speed_out).
 #
 #   bash benchmarks/gpu_speed.sh [NUM_ENVS]

@@ -23,10 +23,15 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from forecast_inputs import window_segment
-from plot_arm_swing import NOMINAL, forward_windows, nominal_rollout
+from nominal_trial import (
+  NOMINAL,
+  clip_windows,
+  nominal_rollout,
+  warmup_steps,
+  window_segment,
+)
 
-from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
+from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.eval import PolicySpec
 from mjlab_psm.features.offline import clip_steps, command_twist
 from mjlab_psm.motion.kinematics import RobotKinematics
@@ -57,7 +62,7 @@ def robot_steps(policy: str, schedule) -> dict[str, np.ndarray]:
   rollouts, records, _ = nominal_rollout(spec, schedule, NOMINAL, record)
   if rollouts.fell[0]:
     raise SystemExit(f"the policy fell at step {rollouts.fall_step[0]}")
-  steps, warm = rollouts.joint_pos.shape[1], round(NOMINAL.warmup_s * CONTROL_FPS)
+  steps, warm = rollouts.joint_pos.shape[1], warmup_steps()
   rows = np.array(records[-steps:])[warm:]
   names = ("target", "measured", "speed", "stride", "period", "age", "count")
   return dict(zip(names, rows.T, strict=True))
@@ -87,7 +92,7 @@ def main() -> None:
   print("| clip window | quantity | robot | its target | clip | target / clip |")
   print("| --- | --- | --- | --- | --- | --- |")
   for name in args.clip:
-    schedule = forward_windows(args.clips, name)[0]
+    schedule = clip_windows(args.clips, name)[0]
     robot = robot_steps(args.policy, schedule)
     clip = clip_window_steps(schedule, len(robot["speed"]))
     landed = (robot["age"] == 0) & (robot["count"] == 2)

@@ -16,7 +16,8 @@ import numpy as np
 import torch
 
 from mjlab_psm.constants import GAIT_UNITS
-from mjlab_psm.predictor.dataset import PredictorDataset, load_dataset
+from mjlab_psm.predictor.dataset import PredictorDataset
+from mjlab_psm.predictor.dataset_file import load_dataset
 from mjlab_psm.predictor.loading import LoadedPredictor, load_predictor
 from mjlab_psm.predictor.posture_free import arm_swing, clip_centred
 

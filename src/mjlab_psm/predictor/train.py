@@ -23,9 +23,9 @@ from mjlab_psm.predictor.dataset import (
   VELOCITY_DIM,
   PredictorDataset,
   default_val_clips,
-  load_dataset,
   split_by_clip,
 )
+from mjlab_psm.predictor.dataset_file import load_dataset
 from mjlab_psm.predictor.evaluate import evaluate_predictor
 from mjlab_psm.predictor.export import export_predictor, predictor_metadata
 from mjlab_psm.predictor.loading import LoadedPredictor
