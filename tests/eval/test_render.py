@@ -105,8 +105,9 @@ def test_render_writes_video_filmstrip_and_gif(egl, tmp_path, shared_clips_dir):
 def test_without_a_gl_backend_the_message_names_mujoco_gl(backend, tmp_path):
   """An invalid MUJOCO_GL (refused when mujoco loads) and a disabled one
   (no context) both stop before any rollout, with the fix."""
-  out = tmp_path / "out"
-  args = ["--policy", "a=zero", "--clips", str(tmp_path), "--out", str(out)]
+  out, clip = tmp_path / "out", tmp_path / "walk.csv"
+  clip.write_text(",".join(["0"] * 36) + "\n")  # a clip as far as --clips checks
+  args = ["--policy", "a=zero", "--clips", str(clip), "--out", str(out)]
   done = _render_psm(args, _child_env(backend))
   assert done.returncode == 1
   last = done.stderr.strip().splitlines()[-1]

@@ -97,7 +97,7 @@ def test_data_clear_contacts_command_writes_cleared_npz(
   write_lafan(_arm_into_torso(), clips / "sub" / "arm_in.csv")
   with pytest.raises(SystemExit):
     main(["data", "clear-contacts", "--clips", str(clips), "--out", str(tmp_path)])
-  assert "['arm_in'] share a name" in capsys.readouterr().err
+  assert "two clips named 'arm_in'" in capsys.readouterr().err
 
 
 def test_bad_settings_are_refused() -> None:

@@ -223,11 +223,11 @@ def concat_datasets(parts: Iterable[PredictorDataset]) -> PredictorDataset:
   moved onto the mean pose of all their windows: what `data build` gives for
   the union of their clips."""
   parts = list(parts)
-  first = parts[0]
-  if first.upper_highpass_s is not None:
+  if parts[0].upper_highpass_s is not None:
     if any(ds.highpass_centre is None for ds in parts):
       raise ValueError("swing-only targets without upper_highpass_centre: rebuild them")
     parts = _common_centre(parts)
+  first = parts[0]  # after the centring: the merged dataset keeps its centre
   for ds in parts[1:]:
     if (
       ds.history_names,

@@ -34,14 +34,7 @@ def run(args: DataClearContacts) -> None:
   from mjlab_psm.robots import G1
 
   cfg = ClearanceCfg(clearance=args.clearance)  # refuses bad settings first
-  clips = load_clips(args.clips)
-  names = [clip.name for clip in clips]
-  shared = sorted({n for n in names if names.count(n) > 1})
-  if shared:
-    raise InputError(
-      f"{args.clips}: clips {shared} share a name (in subfolders, or as .csv and "
-      ".npz) and would overwrite each other's <name>.npz; rename them"
-    )
+  clips = load_clips(args.clips)  # refuses two clips of one name (one <name>.npz)
   args.out.mkdir(parents=True, exist_ok=True)
   rows = []
   for clip in clips:
