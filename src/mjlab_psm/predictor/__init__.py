@@ -1,6 +1,6 @@
 """Standalone PSM motion predictor: lower-body history + command -> upper-body future.
 
-Depends on torch and numpy only (never on mjlab), so it can be trained and
+Depends on torch, numpy and scipy only (never on mjlab), so it can be trained and
 checked on any machine and loaded by the RL side as one file (TorchScript by
 default, or a state dict: `export_predictor`).
 """
