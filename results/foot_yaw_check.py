@@ -7,7 +7,11 @@ recorded every step. Per foot, over the windows (warm-up left out): the mean
 foot yaw the predictor forecasts from the robot's own legs (the gait term's
 target), the robot's measured foot yaw, and the clip's on the same frames;
 then the price of the clip's toe-out in r_loco's `pose` term, whose walking
-std holds the hip yaw at the default pose.
+std holds the hip yaw at the default pose, and what a target that does not
+follow the robot would pay: a kernel exp(-(yaw - toe-out)^2 / sigma^2) per
+foot, its toe-out the training clips' mean foot yaw (their harness windows;
+the held-out subject left out), priced per second at weight 0.5 a foot over
+the robot's and the clip's steps.
 
   python results/foot_yaw_check.py ../shared/data/lafan1_g1_walk \
     --policy results/policies/psm_escape.pt
@@ -27,6 +31,9 @@ from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.eval import PolicySpec
 
 FEET = ("left_foot_yaw", "right_foot_yaw")
+HELD_OUT = ("walk1_subject2", "walk3_subject2")
+TARGET_WEIGHT = 0.5  # a foot, as each predictor gait term weighs
+SIGMAS = (0.1, 0.15, 0.2)
 CHANNELS = [17 + GAIT_NAMES.index(n) for n in FEET]
 HIP_YAW_STD = 0.15  # mjlab's G1 walking std of the hip yaw in the `pose` term
 NUM_JOINTS = 29  # the `pose` term averages over every joint
@@ -54,6 +61,23 @@ def window_yaw(policy: str, schedule) -> dict[str, np.ndarray] | None:
     "measured": np.stack([r[1] for r in rows]),
     "clip": np.asarray(schedule.reference[warm : warm + n])[:, CHANNELS],
   }
+
+
+def training_toe_out(clips: Path) -> np.ndarray:
+  """(2,) mean foot yaw over the harness windows of the clips not held out."""
+  names = sorted(p.stem for p in clips.glob("*.csv") if p.stem not in HELD_OUT)
+  refs = [
+    np.asarray(s.reference)[:, CHANNELS]
+    for n in names
+    for s in clip_windows(clips, n, None)
+  ]
+  return np.concatenate(refs).mean(axis=0)
+
+
+def target_price(yaw: np.ndarray, toe_out: np.ndarray, sigma: float) -> float:
+  """Reward per second of the toe-out kernel on (T, 2) foot yaw, both feet."""
+  kernel = np.exp(-(((yaw - toe_out) / sigma) ** 2))
+  return float(TARGET_WEIGHT * kernel.sum(axis=1).mean())
 
 
 def pose_price(toe_out: float) -> float:
@@ -87,12 +111,26 @@ def main() -> None:
     f"pose term kept at the clips' toe-out ({toe_out:.3f} rad a hip): "
     f"{pose_price(toe_out):.3f} of its reward"
   )
+  target = training_toe_out(args.clips)
+  print(f"toe-out target (training clips' mean): {target[0]:+.3f} / {target[1]:+.3f}")
+  print("| sigma (rad) | clip (1/s) | robot (1/s) | clip - robot |")
+  print("| --- | --- | --- | --- |")
+  prices = {}
+  for sigma in SIGMAS:
+    clip, robot = (
+      target_price(np.concatenate([t[k] for t in kept]), target, sigma)
+      for k in ("clip", "measured")
+    )
+    prices[str(sigma)] = {"clip": clip, "robot": robot}
+    print(f"| {sigma} | {clip:.3f} | {robot:.3f} | {clip - robot:+.3f} |")
   if args.json:
     out = {k: v.tolist() for k, v in means.items()}
     out |= {
       "windows": len(kept),
       "of": len(schedules),
       "pose_kept": pose_price(toe_out),
+      "toe_out_target": target.tolist(),
+      "target_price": prices,
     }
     args.json.write_text(json.dumps(out, indent=1))
 
