@@ -9,6 +9,7 @@ the checks that read a torch file.
 from __future__ import annotations
 
 import os
+import sys
 import zipfile
 from pathlib import Path
 from typing import Literal
@@ -71,6 +72,13 @@ def csv_clip_format(
   return "lafan1"
 
 
+def motion_files(folder: Path) -> list[Path]:
+  """The files under `folder` (recursively) whose extension is a clip format, sorted."""
+  return sorted(
+    p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in CLIP_SUFFIXES
+  )
+
+
 def clip_paths(flag: str, source: Path) -> list[Path]:
   """`source` as a clip file, or the clip files under a directory (sorted);
   refused where there is no such path or no clip file in it."""
@@ -78,9 +86,7 @@ def clip_paths(flag: str, source: Path) -> list[Path]:
     return [source]
   if not source.is_dir():
     raise InputError(f"{flag} {source}: no such file or directory")
-  found = sorted(
-    p for p in source.rglob("*") if p.is_file() and p.suffix.lower() in CLIP_SUFFIXES
-  )
+  found = motion_files(source)
   if not found:
     raise InputError(
       f"{flag} {source}: no motion files ({', '.join(CLIP_SUFFIXES)}) in it"
@@ -259,3 +265,18 @@ def check_windows_or_clips(flag: str, path: Path) -> None:
       raise InputError(f"{flag} {path}: not an npz of windows (`data build`'s)")
     return
   check_clips(flag, path)
+
+
+def load_mujoco_gl(flag: str = "") -> None:
+  """Load mujoco with an OpenGL backend (mjlab's Linux default, EGL, unless
+  MUJOCO_GL says otherwise), or refuse in one line: mujoco refuses a bad
+  MUJOCO_GL as it loads, which would otherwise surface in a task import.
+  `flag` ("--video: ") starts the message."""
+  if sys.platform.startswith("linux"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+  try:
+    import mujoco  # noqa: F401
+  except RuntimeError as e:
+    if "MUJOCO_GL" not in str(e):
+      raise
+    raise InputError(f"{flag}{e}; set MUJOCO_GL=egl (or osmesa)") from None

@@ -10,7 +10,7 @@ error (`eval.metrics`); the envelope: survival per cell. The result is a
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from mjlab_psm.eval.results import (
   DisturbanceResult,
   Envelope,
   GroupResult,
-  PolicyResult,
+  Measured,
   RateStat,
   RecoveryEvent,
   RecoverySummary,
@@ -100,35 +100,6 @@ def measure(
     envelope=_envelope(trials, r, cfg),
     trajectories=rows,
   )
-
-
-@dataclass
-class Measured:
-  """A `PolicyResult` but for what names the policy (task, clip, file)."""
-
-  upper_body_dtw: Stat
-  gait_dtw: Stat
-  velocity_rmse: Stat
-  yaw_rate_rmse: Stat
-  fall_rate: RateStat
-  nominal_fall_rate: RateStat
-  recovery: RecoverySummary
-  naturalness: dict[str, Stat]
-  clip_naturalness: dict[str, Stat]
-  per_scenario: dict[str, GroupResult]
-  per_clip: dict[str, GroupResult]
-  per_disturbance: dict[str, DisturbanceResult]
-  envelope: Envelope | None
-  trajectories: list[Trajectory]
-
-  def named(self, task: str, clip: str | None, policy: str) -> PolicyResult:
-    """The `PolicyResult` of the policy that was measured."""
-    return PolicyResult(task, clip, policy, **vars(self))
-
-  def to_json(self) -> dict:
-    """metrics.json's entry without the policy's names."""
-    out = self.named("", None, "").to_json()
-    return {k: v for k, v in out.items() if k not in ("task", "clip", "policy")}
 
 
 def _finite(values: dict[str, float]) -> dict[str, float | None]:

@@ -213,15 +213,10 @@ class Envelope:
 
 
 @dataclass
-class PolicyResult:
-  """One method's entry of metrics.json (`eval/report.py` says what each is)."""
+class Measured:
+  """What `eval.measure` measures of one policy's rollouts: a `PolicyResult`
+  but for what names the policy."""
 
-  task: str
-  clip: str | None
-  """The tracked clip's stem (stems joined by "+" for per-clip trackers);
-  None for a velocity task."""
-  policy: str
-  """The policy file (files joined by " + " for per-clip trackers) or 'zero'."""
   upper_body_dtw: Stat
   gait_dtw: Stat
   velocity_rmse: Stat
@@ -237,6 +232,27 @@ class PolicyResult:
   naturalness: dict[str, Stat] | None = None
   """None in metrics written before naturalness was measured."""
   clip_naturalness: dict[str, Stat] | None = None
+
+  def named(self, task: str, clip: str | None, policy: str) -> PolicyResult:
+    """The `PolicyResult` of the policy that was measured."""
+    return PolicyResult(task=task, clip=clip, policy=policy, **vars(self))
+
+  def to_json(self) -> JSON:
+    """metrics.json's entry without the policy's names."""
+    out = self.named("", None, "").to_json()
+    return {k: v for k, v in out.items() if k not in ("task", "clip", "policy")}
+
+
+@dataclass(kw_only=True)
+class PolicyResult(Measured):
+  """One method's entry of metrics.json (`eval/report.py` says what each is)."""
+
+  task: str
+  clip: str | None
+  """The tracked clip's stem (stems joined by "+" for per-clip trackers);
+  None for a velocity task."""
+  policy: str
+  """The policy file (files joined by " + " for per-clip trackers) or 'zero'."""
 
   def to_json(self) -> JSON:
     out = {

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish
+from mjlab_psm.motion.ingest import finish, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "root_pos", "root_rot", "dof_pos")
@@ -56,9 +56,7 @@ def load_gmr_pickle(
     raise ClipError(f"{path}: not a GMR motion pickle ({e})") from None
   if not isinstance(data, dict):
     raise ClipError(f"{path}: not a GMR motion pickle (a {type(data).__name__})")
-  missing = [k for k in KEYS if k not in data]
-  if missing:
-    raise ClipError(f"{path}: not a GMR motion pickle, missing keys {missing}")
+  require_keys(path, data, KEYS, "a GMR motion pickle")
   root_rot = np.asarray(data["root_rot"], dtype=np.float64)
   if root_rot.ndim != 2 or root_rot.shape[1] != 4:
     raise ClipError(f"{path}: root_rot must be (T, 4), got {root_rot.shape}")

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish
+from mjlab_psm.motion.ingest import finish, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "root_pos", "root_quat", "dof_pos", "joint_names")
@@ -45,9 +45,7 @@ def load_humanoid_gym_npz(
   except (OSError, ValueError, zipfile.BadZipFile) as e:
     raise ClipError(f"{path}: not a readable npz file ({e})") from None
   with data:
-    missing = [k for k in KEYS if k not in data.files]
-    if missing:
-      raise ClipError(f"{path}: not a humanoid-gym motion file, missing keys {missing}")
+    require_keys(path, data.files, KEYS, "a humanoid-gym motion file")
     names = [str(n) for n in data["joint_names"]]
     dof = np.asarray(data["dof_pos"], dtype=np.float64)
     root_pos = np.asarray(data["root_pos"], dtype=np.float64)

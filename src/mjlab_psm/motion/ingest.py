@@ -7,8 +7,10 @@ visible and its frame number is the file's.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +25,16 @@ from mjlab_psm.robots import RobotSpec
 def kinematics_for(robot: RobotSpec) -> RobotKinematics:
   """One compiled model per robot, rather than one built per call."""
   return RobotKinematics(robot)
+
+
+def require_keys(
+  path: Path, present: Iterable[str], keys: Sequence[str], what: str
+) -> None:
+  """Refuse a motion file that lacks any of `keys`: "PATH: not WHAT, missing keys [...]"."""
+  present = set(present)
+  missing = [k for k in keys if k not in present]
+  if missing:
+    raise ClipError(f"{path}: not {what}, missing keys {missing}")
 
 
 def check(clip: Clip, robot: RobotSpec) -> None:

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from mjlab_psm.inputs import CLIP_SUFFIXES as SUFFIXES
-from mjlab_psm.inputs import csv_clip_format
+from mjlab_psm.inputs import csv_clip_format, motion_files
 from mjlab_psm.motion.bones_seed import load_bones_seed_csv
 from mjlab_psm.motion.clip import Clip, ClipError
 from mjlab_psm.motion.gmr import load_gmr_pickle
@@ -55,9 +55,7 @@ def clip_files(source: str | os.PathLike) -> list[Path]:
     return [source]
   if not source.is_dir():
     raise ClipError(f"{source}: no such clip file or directory")
-  paths = sorted(
-    p for p in source.rglob("*") if p.is_file() and p.suffix.lower() in SUFFIXES
-  )
+  paths = motion_files(source)
   if not paths:
     raise ClipError(f"{source}: no motion files ({', '.join(SUFFIXES)}) found")
   seen: dict[str, Path] = {}

@@ -25,7 +25,7 @@ from scipy.spatial.transform import Rotation
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.motion.atomic import atomic_open
 from mjlab_psm.motion.clip import Clip, ClipError, require_all_joints
-from mjlab_psm.motion.ingest import check, finish, kinematics_for
+from mjlab_psm.motion.ingest import check, finish, kinematics_for, require_keys
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.robots import G1, RobotSpec
 
@@ -94,9 +94,7 @@ def load_tracking_npz(
   except (OSError, ValueError, zipfile.BadZipFile) as e:
     raise ClipError(f"{path}: not a readable npz file ({e})") from None
   with data:
-    missing = [k for k in KEYS if k not in data.files]
-    if missing:
-      raise ClipError(f"{path}: not a tracking motion file, missing keys {missing}")
+    require_keys(path, data.files, KEYS, "a tracking motion file")
     rate = np.asarray(data["fps"], dtype=np.float64).reshape(-1)
     body_pos, body_quat = data["body_pos_w"], data["body_quat_w"]
     joint_pos = data["joint_pos"]

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish
+from mjlab_psm.motion.ingest import finish, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "global_translation", "global_rotation", "dof_pos")
@@ -47,9 +47,7 @@ def load_protomotions(
     raise ClipError(f"{path}: not a ProtoMotions motion file ({e})") from None
   if not isinstance(data, dict):
     raise ClipError(f"{path}: not a ProtoMotions motion file")
-  missing = [k for k in KEYS if k not in data]
-  if missing:
-    raise ClipError(f"{path}: not a ProtoMotions motion file, missing keys {missing}")
+  require_keys(path, data, KEYS, "a ProtoMotions motion file")
   pos = np.asarray(data["global_translation"], dtype=np.float64)
   rot = np.asarray(data["global_rotation"], dtype=np.float64)
   if pos.ndim != 3 or pos.shape[2] != 3 or rot.shape != (*pos.shape[:2], 4):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
@@ -12,11 +10,11 @@ import tyro
 
 from mjlab_psm.eval.config import RenderCfg
 from mjlab_psm.inputs import (
-  InputError,
   check_clips,
   check_out_dir,
   check_policy_args,
   check_positive,
+  load_mujoco_gl,
   use_device,
 )
 from mjlab_psm.scripts.eval import HELD_OUT
@@ -60,16 +58,7 @@ def run(args: Render) -> None:
   check_out_dir("--out", args.out)
   check_positive("--duration-s", args.duration_s)
   args.render.check()
-  # mujoco refuses a bad MUJOCO_GL when it loads: load it first (with mjlab's
-  # Linux default), so that this is said in one line, not in a task import.
-  if sys.platform.startswith("linux"):
-    os.environ.setdefault("MUJOCO_GL", "egl")
-  try:
-    import mujoco  # noqa: F401
-  except RuntimeError as e:
-    if "MUJOCO_GL" not in str(e):
-      raise
-    raise InputError(f"{e}; set MUJOCO_GL=egl (or osmesa)") from None
+  load_mujoco_gl()
   from mjlab_psm.eval.config import ProtocolCfg
   from mjlab_psm.eval.render import render_window
 

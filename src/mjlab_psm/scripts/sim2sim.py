@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
@@ -12,11 +10,11 @@ import tyro
 
 from mjlab_psm.deploy.config import Sim2SimCfg
 from mjlab_psm.inputs import (
-  InputError,
   check_at_least,
   check_clips,
   check_out_dir,
   check_positive,
+  load_mujoco_gl,
 )
 
 
@@ -81,23 +79,10 @@ def run(cfg: Sim2Sim) -> None:
 
     check_display()
   if cfg.video:
-    check_gl()
+    load_mujoco_gl("--video: ")
   from mjlab_psm.deploy.contract import load_policies
 
   _run(cfg, load_policies(cfg.policy))
-
-
-def check_gl() -> None:
-  """Load mujoco with an OpenGL backend for --video (mjlab's Linux default,
-  EGL, unless MUJOCO_GL says otherwise), or refuse in one line, as `render`."""
-  if sys.platform.startswith("linux"):
-    os.environ.setdefault("MUJOCO_GL", "egl")
-  try:
-    import mujoco  # noqa: F401
-  except RuntimeError as e:
-    if "MUJOCO_GL" not in str(e):
-      raise
-    raise InputError(f"--video: {e}; set MUJOCO_GL=egl (or osmesa)") from None
 
 
 def _run(cfg: Sim2Sim, policies: dict) -> None:
