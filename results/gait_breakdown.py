@@ -10,8 +10,9 @@ Runs the harness's nominal clip windows of the held-out clips (one replica,
 the shares add up to the gait DTW. Also gives each descriptor's own 1-D DTW,
 its mean over the window and the gait naturalness (`mjlab_psm.eval.naturalness`),
 policy beside clip; so it also follows a run's checkpoints on one cheap
-protocol. Writes OUT_DIR/gait_breakdown.json
-and OUT_DIR/gait_breakdown.png (stacked shares per policy).
+protocol. Writes OUT_DIR/gait_breakdown.json (the policies of an earlier
+run there kept, a policy of the same name replaced) and
+OUT_DIR/gait_breakdown.png (stacked shares per policy).
 """
 
 from __future__ import annotations
@@ -139,14 +140,19 @@ def main() -> None:
   ap.add_argument("policies", nargs="+", help="NAME=TASK:PATH")
   ap.add_argument("--clips", type=Path, default=Path("../shared/data/lafan1_g1_walk"))
   args = ap.parse_args()
-  result = {}
+  saved = args.out / "gait_breakdown.json"
+  result = json.loads(saved.read_text()) if saved.exists() else {}
   for p in args.policies:
     spec = PolicySpec.parse(p)
-    result[spec.name] = summary(rollout(spec, args.clips))
+    rows = rollout(spec, args.clips)
+    if not rows:
+      ap.error(f"{spec.name} fell in every window: no gait to break down")
+    result[spec.name] = summary(rows)
   args.out.mkdir(parents=True, exist_ok=True)
-  (args.out / "gait_breakdown.json").write_text(json.dumps(result, indent=1))
+  saved.write_text(json.dumps(result, indent=1))
   plot(args.out, result)
-  for name, s in result.items():
+  for name in (PolicySpec.parse(p).name for p in args.policies):
+    s = result[name]
     top = sorted(s["share"].items(), key=lambda kv: -kv[1])
     print(
       name, f"gait DTW {s['gait_dtw']:.3f}:", ", ".join(f"{k} {v:.3f}" for k, v in top)

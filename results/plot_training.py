@@ -4,7 +4,9 @@
 
 A SOURCE is a folder of TensorBoard event files, searched recursively, or a
 training_curves.csv written by this script before, for runs whose event
-files are not at hand: CSV#NAME takes its rows of run NAME (default: RUN). Chunks of one run (resumed from each
+files are not at hand: CSV#NAME takes its rows of run NAME (default: RUN).
+SOURCE,SOURCE,... joins a run kept in several places (a CSV's rows, then a
+continuation's event files). Chunks of one run (resumed from each
 other) are joined by iteration, a later chunk winning where they overlap.
 Writes OUT_DIR/training_curves.csv (every point) and
 OUT_DIR/training_curves.png (dotted: where a resumed chunk starts). A resumed
@@ -94,8 +96,26 @@ def read_source(
   return read_run(Path(path))
 
 
+def read_sources(
+  name: str, sources: str
+) -> tuple[dict[str, dict[int, float]], list[int]]:
+  """The run's series from each comma-separated source in turn, a later one
+  winning where they overlap; each later source starts a chunk."""
+  series: dict[str, dict[int, float]] = {tag: {} for tag in TAGS}
+  starts: list[int] = []
+  for i, source in enumerate(sources.split(",")):
+    part, part_starts = read_source(name, source)
+    length = part[EPISODE_TAGS[0]]
+    if i and length:
+      starts.append(min(length))
+    starts += part_starts
+    for tag, points in part.items():
+      series[tag].update(points)
+  return series, sorted(set(starts))
+
+
 def main(out: Path, runs: dict[str, str]) -> None:
-  data = {name: read_source(name, src) for name, src in runs.items()}
+  data = {name: read_sources(name, src) for name, src in runs.items()}
   out.mkdir(parents=True, exist_ok=True)
   with open(out / "training_curves.csv", "w", newline="") as f:
     w = csv.writer(f)
