@@ -5,7 +5,9 @@ subject left out) gives a stride along the clip's smoothed direction of
 travel and the period since the previous touchdown (`features.touchdowns`, the
 rule the step rewards use online). Their medians per 0.1 m/s of commanded
 speed are fitted by a line over 0.2-1.2 m/s; the held-out clips are printed
-beside the fit.
+beside the fit. Then the step width (the gait descriptor) by commanded speed,
+training against held-out subjects, over the harness's clip windows: what a
+width target that follows the command would learn.
 
   python results/step_targets.py ../shared/data/lafan1_g1_walk
 """
@@ -17,8 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from nominal_trial import clip_windows
 
-from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.features.offline import clip_steps, command_twist
 from mjlab_psm.motion import load_clips
 from mjlab_psm.motion.kinematics import RobotKinematics
@@ -53,6 +56,31 @@ def binned(e: np.ndarray, width: float = 0.1, least: int = 20) -> np.ndarray:
   return np.array(out)
 
 
+def widths(clips: Path, names) -> np.ndarray:
+  """(F, 2) commanded planar speed and step width of every harness window frame."""
+  channel = len(G1.upper_body_joints) + GAIT_NAMES.index("step_width")
+  rows = []
+  for name in names:
+    for s in clip_windows(clips, name, None):
+      ref, twist = np.asarray(s.reference), np.asarray(s.twist)
+      n = min(len(ref), len(twist))
+      rows.append(np.stack([np.hypot(*twist[:n, :2].T), ref[:n, channel]], -1))
+  return np.concatenate(rows)
+
+
+def print_widths(clips: Path) -> None:
+  train = sorted(p.stem for p in clips.glob("*.csv") if p.stem not in HELD_OUT)
+  groups = {"training": widths(clips, train), "held-out": widths(clips, HELD_OUT)}
+  print("\n| speed (m/s) | " + " | ".join(f"{g} width (m)" for g in groups) + " |")
+  print("| --- |" + " --- |" * len(groups))
+  for lo in np.arange(0.2, 1.4, 0.2):
+    cells = []
+    for w in groups.values():
+      m = (w[:, 0] >= lo) & (w[:, 0] < lo + 0.2)
+      cells.append(f"{w[m, 1].mean():.3f} ± {w[m, 1].std():.3f}" if m.any() else "-")
+    print(f"| {lo:.1f}-{lo + 0.2:.1f} | " + " | ".join(cells) + " |")
+
+
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("clips", type=Path)
@@ -78,6 +106,7 @@ def main() -> None:
       f"{np.median(e[:, 1]):.3f} (target {target_s.median():.3f}), period "
       f"{np.median(e[:, 2]):.3f} (target {target_p.median():.3f})"
     )
+  print_widths(args.clips)
 
 
 if __name__ == "__main__":
