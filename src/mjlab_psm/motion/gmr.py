@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish, require_keys
+from mjlab_psm.motion.ingest import file_rate, finish_xyzw, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "root_pos", "root_rot", "dof_pos")
@@ -60,12 +60,11 @@ def load_gmr_pickle(
   root_rot = np.asarray(data["root_rot"], dtype=np.float64)
   if root_rot.ndim != 2 or root_rot.shape[1] != 4:
     raise ClipError(f"{path}: root_rot must be (T, 4), got {root_rot.shape}")
-  clip = Clip(
-    name=path.stem,
-    fps=float(fps if fps is not None else np.asarray(data["fps"]).reshape(())),
-    root_pos=np.asarray(data["root_pos"], dtype=np.float64),
-    root_quat=root_rot[:, [3, 0, 1, 2]],  # xyzw -> wxyz
-    joint_pos=np.asarray(data["dof_pos"], dtype=np.float64),
-    source=str(path),
+  return finish_xyzw(
+    path,
+    file_rate(data, fps),
+    np.asarray(data["root_pos"], dtype=np.float64),
+    root_rot,
+    np.asarray(data["dof_pos"], dtype=np.float64),
+    robot,
   )
-  return finish(clip, robot)

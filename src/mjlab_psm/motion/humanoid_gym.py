@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish, require_keys
+from mjlab_psm.motion.ingest import file_rate, finish_xyzw, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "root_pos", "root_quat", "dof_pos", "joint_names")
@@ -50,7 +50,7 @@ def load_humanoid_gym_npz(
     dof = np.asarray(data["dof_pos"], dtype=np.float64)
     root_pos = np.asarray(data["root_pos"], dtype=np.float64)
     root_quat = np.asarray(data["root_quat"], dtype=np.float64)
-    rate = float(fps if fps is not None else np.asarray(data["fps"]).reshape(()))
+    rate = file_rate(data, fps)
   unknown = sorted(set(names) - set(robot.joint_names))
   if unknown or len(set(names)) != len(names):
     raise ClipError(
@@ -62,13 +62,6 @@ def load_humanoid_gym_npz(
     raise ClipError(f"{path}: root_quat must be (T, 4), got {root_quat.shape}")
   joint_pos = np.zeros((dof.shape[0], len(robot.joint_names)))
   joint_pos[:, robot.index(tuple(names))] = dof
-  clip = Clip(
-    name=path.stem,
-    fps=rate,
-    root_pos=root_pos,
-    root_quat=root_quat[:, [3, 0, 1, 2]],  # xyzw -> wxyz
-    joint_pos=joint_pos,
-    source=str(path),
-    joint_mask=np.isin(robot.joint_names, names),
+  return finish_xyzw(
+    path, rate, root_pos, root_quat, joint_pos, robot, np.isin(robot.joint_names, names)
   )
-  return finish(clip, robot)

@@ -7,7 +7,7 @@ visible and its frame number is the file's.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
@@ -35,6 +35,34 @@ def require_keys(
   missing = [k for k in keys if k not in present]
   if missing:
     raise ClipError(f"{path}: not {what}, missing keys {missing}")
+
+
+def file_rate(data: Mapping, fps: float | None) -> float:
+  """`fps` where given, else the file's own scalar `fps` entry."""
+  return float(fps if fps is not None else np.asarray(data["fps"]).reshape(()))
+
+
+def finish_xyzw(
+  path: Path,
+  fps: float,
+  root_pos: np.ndarray,
+  root_quat_xyzw: np.ndarray,
+  joint_pos: np.ndarray,
+  robot: RobotSpec,
+  joint_mask: np.ndarray | None = None,
+) -> Clip:
+  """`finish` of the clip a file at `path` holds (named by its stem) whose
+  root quaternions are xyzw, as GMR, PoseLib and humanoid-gym write them."""
+  clip = Clip(
+    name=path.stem,
+    fps=fps,
+    root_pos=root_pos,
+    root_quat=root_quat_xyzw[:, [3, 0, 1, 2]],
+    joint_pos=joint_pos,
+    source=str(path),
+    joint_mask=joint_mask,
+  )
+  return finish(clip, robot)
 
 
 def check(clip: Clip, robot: RobotSpec) -> None:

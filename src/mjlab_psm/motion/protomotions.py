@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from mjlab_psm.motion.clip import Clip, ClipError
-from mjlab_psm.motion.ingest import finish, require_keys
+from mjlab_psm.motion.ingest import file_rate, finish_xyzw, require_keys
 from mjlab_psm.robots import G1, RobotSpec
 
 KEYS = ("fps", "global_translation", "global_rotation", "dof_pos")
@@ -55,12 +55,11 @@ def load_protomotions(
       f"{path}: global_translation {pos.shape} and global_rotation {rot.shape} "
       "must be (T, B, 3) and (T, B, 4)"
     )
-  clip = Clip(
-    name=path.stem,
-    fps=float(fps if fps is not None else np.asarray(data["fps"]).reshape(())),
-    root_pos=pos[:, 0],
-    root_quat=rot[:, 0][:, [3, 0, 1, 2]],  # xyzw -> wxyz
-    joint_pos=np.asarray(data["dof_pos"], dtype=np.float64),
-    source=str(path),
+  return finish_xyzw(
+    path,
+    file_rate(data, fps),
+    pos[:, 0],
+    rot[:, 0],
+    np.asarray(data["dof_pos"], dtype=np.float64),
+    robot,
   )
-  return finish(clip, robot)
