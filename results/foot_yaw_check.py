@@ -24,14 +24,19 @@ import json
 from pathlib import Path
 
 import numpy as np
-from nominal_trial import NOMINAL, clip_windows, nominal_rollout, warmup_steps
+from nominal_trial import (
+  NOMINAL,
+  clip_windows,
+  nominal_rollout,
+  training_clips,
+  warmup_steps,
+)
 from tqdm import tqdm
 
 from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.eval import PolicySpec
 
 FEET = ("left_foot_yaw", "right_foot_yaw")
-HELD_OUT = ("walk1_subject2", "walk3_subject2")
 TARGET_WEIGHT = 0.5  # a foot, as each predictor gait term weighs
 SIGMAS = (0.1, 0.15, 0.2)
 CHANNELS = [17 + GAIT_NAMES.index(n) for n in FEET]
@@ -65,10 +70,9 @@ def window_yaw(policy: str, schedule) -> dict[str, np.ndarray] | None:
 
 def training_toe_out(clips: Path) -> np.ndarray:
   """(2,) mean foot yaw over the harness windows of the clips not held out."""
-  names = sorted(p.stem for p in clips.glob("*.csv") if p.stem not in HELD_OUT)
   refs = [
     np.asarray(s.reference)[:, CHANNELS]
-    for n in names
+    for n in training_clips(clips)
     for s in clip_windows(clips, n, None)
   ]
   return np.concatenate(refs).mean(axis=0)

@@ -38,8 +38,7 @@ from mjlab_psm.eval.policies import PolicySpec, load_policy  # noqa: E402
 from mjlab_psm.eval.protocol import plan  # noqa: E402
 from mjlab_psm.eval.rollout import run_rollouts  # noqa: E402
 from mjlab_psm.eval.run import load_schedules  # noqa: E402
-
-HELD_OUT = ("walk1_subject2", "walk3_subject2")
+from mjlab_psm.scripts.eval import HELD_OUT  # noqa: E402
 
 
 def shares(a: np.ndarray, b: np.ndarray, sigma: np.ndarray) -> np.ndarray:

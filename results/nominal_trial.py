@@ -17,11 +17,17 @@ from mjlab_psm.motion import WalkingFilterCfg, load_clip
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.scripts.eval import HELD_OUT
 from mjlab_psm.style.state import StyleState
 
 STATE = "psm"  # the StyleState command term of the PSM tasks
 NOMINAL = replace(ProtocolCfg(), seeds=1, envelope="none")
 """The harness's protocol reduced to what a nominal trial needs."""
+
+
+def training_clips(clips: Path) -> list[str]:
+  """The names of the CSV clips in `clips` that are not the held-out subject's."""
+  return sorted(p.stem for p in clips.glob("*.csv") if p.stem not in HELD_OUT)
 
 
 def clip_windows(clips: Path, clip: str, kind: str | None = "forward") -> list:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from nominal_trial import clip_windows
+from nominal_trial import clip_windows, training_clips
 
 from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.features.offline import clip_steps, command_twist
@@ -28,9 +28,8 @@ from mjlab_psm.motion.kinematics import RobotKinematics
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import WalkingFilterCfg, walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.scripts.eval import HELD_OUT
 from mjlab_psm.style.rewards import HumanSteps
-
-HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
 
 def touchdowns(clips) -> np.ndarray:
@@ -69,8 +68,10 @@ def widths(clips: Path, names) -> np.ndarray:
 
 
 def print_widths(clips: Path) -> None:
-  train = sorted(p.stem for p in clips.glob("*.csv") if p.stem not in HELD_OUT)
-  groups = {"training": widths(clips, train), "held-out": widths(clips, HELD_OUT)}
+  groups = {
+    "training": widths(clips, training_clips(clips)),
+    "held-out": widths(clips, HELD_OUT),
+  }
   print("\n| speed (m/s) | " + " | ".join(f"{g} width (m)" for g in groups) + " |")
   print("| --- |" + " --- |" * len(groups))
   for lo in np.arange(0.2, 1.4, 0.2):

@@ -39,9 +39,8 @@ from mjlab_psm.motion.kinematics import RobotKinematics, load_factory
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
 from mjlab_psm.robots import G1
+from mjlab_psm.scripts.eval import HELD_OUT
 from mjlab_psm.style.predictor_io import load_style_predictor
-
-HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
 
 def segment_forecasts(clip, predictor, layout, kin):

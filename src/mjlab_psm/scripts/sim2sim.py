@@ -16,6 +16,7 @@ from mjlab_psm.inputs import (
   check_positive,
   load_mujoco_gl,
 )
+from mjlab_psm.scripts.eval import HELD_OUT
 
 
 @dataclass
@@ -34,7 +35,7 @@ class Sim2Sim:
   """Output directory: metrics.json, report.md and, with --video, MP4s and filmstrips."""
   clips: Path | None = None
   """Run eval's schedules: the walking windows of these clips (a directory or one clip file) and eval's scripted schedules; without it, one constant --command."""
-  clip_names: tuple[str, ...] = ("walk1_subject2", "walk3_subject2")
+  clip_names: tuple[str, ...] = HELD_OUT
   """Clip names (file stems) in --clips to use (the held-out clips); empty: all."""
   kind: Literal["forward", "lateral", "turn", "accel_decel"] | None = None
   """Only the schedules of this kind; none given: every kind."""
