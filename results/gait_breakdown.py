@@ -141,8 +141,8 @@ def main() -> None:
   args = ap.parse_args()
   saved = args.out / "gait_breakdown.json"
   result = json.loads(saved.read_text()) if saved.exists() else {}
-  for p in args.policies:
-    spec = PolicySpec.parse(p)
+  specs = [PolicySpec.parse(p) for p in args.policies]
+  for spec in specs:
     rows = rollout(spec, args.clips)
     if not rows:
       ap.error(f"{spec.name} fell in every window: no gait to break down")
@@ -150,11 +150,13 @@ def main() -> None:
   args.out.mkdir(parents=True, exist_ok=True)
   saved.write_text(json.dumps(result, indent=1))
   plot(args.out, result)
-  for name in (PolicySpec.parse(p).name for p in args.policies):
-    s = result[name]
+  for spec in specs:
+    s = result[spec.name]
     top = sorted(s["share"].items(), key=lambda kv: -kv[1])
     print(
-      name, f"gait DTW {s['gait_dtw']:.3f}:", ", ".join(f"{k} {v:.3f}" for k, v in top)
+      spec.name,
+      f"gait DTW {s['gait_dtw']:.3f}:",
+      ", ".join(f"{k} {v:.3f}" for k, v in top),
     )
 
 
