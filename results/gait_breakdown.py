@@ -27,18 +27,13 @@ from dtaidistance import dtw_ndim
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from nominal_trial import nominal_rollouts, warmup_steps  # noqa: E402
 
-from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES  # noqa: E402
-from mjlab_psm.eval.config import ProtocolCfg  # noqa: E402
+from mjlab_psm.constants import GAIT_NAMES  # noqa: E402
 from mjlab_psm.eval.dtw import dtw, scale_channels  # noqa: E402
-from mjlab_psm.eval.env import EvalEnv, eval_env_cfg  # noqa: E402
 from mjlab_psm.eval.metrics import StyleSigmas, target_features  # noqa: E402
 from mjlab_psm.eval.naturalness import NATURALNESS, naturalness  # noqa: E402
-from mjlab_psm.eval.policies import PolicySpec, load_policy  # noqa: E402
-from mjlab_psm.eval.protocol import plan  # noqa: E402
-from mjlab_psm.eval.rollout import run_rollouts  # noqa: E402
-from mjlab_psm.eval.run import load_schedules  # noqa: E402
-from mjlab_psm.scripts.eval import HELD_OUT  # noqa: E402
+from mjlab_psm.eval.policies import PolicySpec  # noqa: E402
 
 
 def shares(a: np.ndarray, b: np.ndarray, sigma: np.ndarray) -> np.ndarray:
@@ -51,25 +46,11 @@ def shares(a: np.ndarray, b: np.ndarray, sigma: np.ndarray) -> np.ndarray:
 
 def rollout(spec: PolicySpec, clips: Path) -> list[dict]:
   """Per nominal clip trajectory that did not fall: shares, 1-D DTWs, means."""
-  cfg = ProtocolCfg(seeds=1, envelope="none")
-  schedules = load_schedules(clips, HELD_OUT, cfg.duration_s, None, scripted=False)
-  trials = [
-    t
-    for t in plan(schedules, cfg, eval_env_cfg(spec.task, 1, 0)[1])
-    if t.group == "nominal"
-  ]
-  env = EvalEnv(spec.task, len(trials), "cpu", 0)
-  try:
-    policy = load_policy(spec, env, warn=False)
-    r = run_rollouts(
-      env, policy, [t.spec for t in trials], 0, cfg.fall_height, spec.name
-    )
-  finally:
-    env.close()
+  _, trials, r = nominal_rollouts(spec, clips)
   sigma = StyleSigmas.from_style().gait
   features = target_features(r)
   contact = r.contact()
-  warm = round(cfg.warmup_s * CONTROL_FPS)
+  warm = warmup_steps()
   rows = []
   for n, t in enumerate(trials):
     if r.fell[n]:

@@ -1,5 +1,6 @@
-"""One policy's nominal trial of one held-out clip window, its style state
-recorded every step: what the results scripts that look inside a rollout share."""
+"""One policy's nominal trials of the held-out clip windows, all at once or one
+with its style state recorded every step: what the results scripts that look
+inside a rollout share."""
 
 from __future__ import annotations
 
@@ -10,9 +11,10 @@ from pathlib import Path
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval import EvalEnv, PolicySpec, ProtocolCfg, load_policy, run_rollouts
 from mjlab_psm.eval.env import eval_env_cfg
-from mjlab_psm.eval.protocol import plan
+from mjlab_psm.eval.protocol import Trial, plan
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.eval.run import load_schedules
+from mjlab_psm.eval.schedules import Schedule
 from mjlab_psm.motion import WalkingFilterCfg, load_clip
 from mjlab_psm.motion.resample import resample
 from mjlab_psm.motion.walking import located_walking_segments
@@ -34,6 +36,25 @@ def clip_windows(clips: Path, clip: str, kind: str | None = "forward") -> list:
   """The harness's clip windows (10 s schedules) of one clip, of one kind or all."""
   schedules = load_schedules(clips, [clip], 10.0, None, False)
   return [s for s in schedules if kind is None or s.kind == kind]
+
+
+def nominal_rollouts(
+  spec: PolicySpec, clips: Path, progress: bool = True
+) -> tuple[list[Schedule], list[Trial], Rollouts]:
+  """`spec`'s nominal trials of every held-out clip window (one replica, seed
+  0), in one batch of envs on the CPU, each beside its window's schedule."""
+  schedules = load_schedules(clips, HELD_OUT, NOMINAL.duration_s, None, False)
+  limits = eval_env_cfg(spec.task, 1, 0)[1]
+  trials = [t for t in plan(schedules, NOMINAL, limits) if t.group == "nominal"]
+  env = EvalEnv(spec.task, len(trials), "cpu", 0)
+  try:
+    policy = load_policy(spec, env, warn=False)
+    specs = [t.spec for t in trials]
+    label = spec.name if progress else None
+    rollouts = run_rollouts(env, policy, specs, 0, NOMINAL.fall_height, label)
+  finally:
+    env.close()
+  return schedules, trials, rollouts
 
 
 def nominal_rollout(
