@@ -17,7 +17,6 @@ OUT_DIR/gait_breakdown.png (stacked shares per policy).
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -27,7 +26,12 @@ from dtaidistance import dtw_ndim
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from nominal_trial import nominal_rollouts, warmup_steps  # noqa: E402
+from nominal_trial import (  # noqa: E402
+  earlier_results,
+  nominal_rollouts,
+  policies_args,
+  warmup_steps,
+)
 
 from mjlab_psm.constants import GAIT_NAMES  # noqa: E402
 from mjlab_psm.eval.dtw import dtw, scale_channels  # noqa: E402
@@ -115,18 +119,13 @@ def plot(out: Path, result: dict) -> None:
 
 
 def main() -> None:
-  ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-  ap.add_argument("out", type=Path)
-  ap.add_argument("policies", nargs="+", help="NAME=TASK:PATH")
-  ap.add_argument("--clips", type=Path, default=Path("../shared/data/lafan1_g1_walk"))
-  args = ap.parse_args()
+  args, specs = policies_args(__doc__)
   saved = args.out / "gait_breakdown.json"
-  result = json.loads(saved.read_text()) if saved.exists() else {}
-  specs = [PolicySpec.parse(p) for p in args.policies]
+  result = earlier_results(saved)
   for spec in specs:
     rows = rollout(spec, args.clips)
     if not rows:
-      ap.error(f"{spec.name} fell in every window: no gait to break down")
+      raise SystemExit(f"{spec.name} fell in every window: no gait to break down")
     result[spec.name] = summary(rows)
   args.out.mkdir(parents=True, exist_ok=True)
   saved.write_text(json.dumps(result, indent=1))

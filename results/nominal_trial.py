@@ -4,6 +4,8 @@ inside a rollout share."""
 
 from __future__ import annotations
 
+import argparse
+import json
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -36,6 +38,23 @@ def clip_windows(clips: Path, clip: str, kind: str | None = "forward") -> list:
   """The harness's clip windows (10 s schedules) of one clip, of one kind or all."""
   schedules = load_schedules(clips, [clip], 10.0, None, False)
   return [s for s in schedules if kind is None or s.kind == kind]
+
+
+def policies_args(doc: str) -> tuple[argparse.Namespace, list[PolicySpec]]:
+  """The command line `OUT_DIR NAME=TASK:PATH ... [--clips DIR]` of the scripts
+  that measure policies on the nominal windows, and its policies."""
+  ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+  ap.add_argument("out", type=Path)
+  ap.add_argument("policies", nargs="+", help="NAME=TASK:PATH")
+  ap.add_argument("--clips", type=Path, default=Path("../shared/data/lafan1_g1_walk"))
+  args = ap.parse_args()
+  return args, [PolicySpec.parse(p) for p in args.policies]
+
+
+def earlier_results(path: Path) -> dict:
+  """What an earlier run wrote to `path`, per policy ({} if none): the scripts
+  keep it and replace only the policies they measure again."""
+  return json.loads(path.read_text()) if path.exists() else {}
 
 
 def nominal_rollouts(

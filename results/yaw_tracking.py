@@ -20,7 +20,6 @@ same name replaced) and OUT_DIR/yaw_tracking.png (one window's yaw rates).
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -30,7 +29,13 @@ import torch
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from nominal_trial import nominal_rollouts, warmup_steps, window_segment  # noqa: E402
+from nominal_trial import (  # noqa: E402
+  earlier_results,
+  nominal_rollouts,
+  policies_args,
+  warmup_steps,
+  window_segment,
+)
 
 from mjlab_psm.constants import CONTROL_FPS  # noqa: E402
 from mjlab_psm.eval.policies import PolicySpec  # noqa: E402
@@ -124,15 +129,11 @@ def plot(out: Path, traces: dict[str, dict]) -> None:
 
 
 def main() -> None:
-  ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-  ap.add_argument("out", type=Path)
-  ap.add_argument("policies", nargs="+", help="NAME=TASK:PATH")
-  ap.add_argument("--clips", type=Path, default=Path("../shared/data/lafan1_g1_walk"))
-  args = ap.parse_args()
+  args, specs = policies_args(__doc__)
   saved = args.out / "yaw_tracking.json"
-  result = json.loads(saved.read_text()) if saved.exists() else {}
+  result = earlier_results(saved)
   traces = {}
-  for spec in [PolicySpec.parse(p) for p in args.policies]:
+  for spec in specs:
     result[spec.name], traces[spec.name] = measure(spec, args.clips)
     if not traces[spec.name]:
       del traces[spec.name]
