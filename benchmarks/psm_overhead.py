@@ -12,19 +12,20 @@ time PSM without its rewards); `--style-curriculum` keeps it.
 (`StyleStateCfg.predictor_dtype`), `--compile` its per-step feature code
 through torch.compile (`StyleStateCfg.compile`; compiled in the warm-up),
 `--cuda-graph` replays its per-step update and gait match from CUDA graphs
-(`StyleStateCfg.cuda_graph`; recorded in the warm-up), and
+(`StyleStateCfg.cuda_graph`, the package's default on CUDA; recorded in the
+warm-up; without the flag PSM runs eager here), and
 `--fused-style` gives PSM its nine style rewards as one reward term
 (`fused_style.py`, benchmark only) and times it beside the same PSM with
 nine (`psm_unfused`), `--with-uncompiled-psm` times the same PSM without
 `--compile` beside it (`psm_uncompiled`: what compiling gains inside the
-graphs), and `--with-default-psm` times PSM with none of these in the same
+graphs), and `--with-eager-psm` times PSM with none of these in the same
 rounds too.
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --cuda-graph
-    python benchmarks/psm_overhead.py --device cuda --cuda-graph --with-default-psm
-    python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --fused-style --with-default-psm
+    python benchmarks/psm_overhead.py --device cuda --cuda-graph --with-eager-psm
+    python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --fused-style --with-eager-psm
     python benchmarks/psm_overhead.py --device cuda --cuda-graph --predictor-dtype float16 --compile --with-uncompiled-psm
     CUDA_VISIBLE_DEVICES= python benchmarks/psm_overhead.py --num-envs 64 --device cpu
 """
@@ -80,9 +81,9 @@ def main() -> None:
     "terms at weight 0 (skipped), so this times the start of training only",
   )
   ap.add_argument(
-    "--with-default-psm",
+    "--with-eager-psm",
     action="store_true",
-    help="also time PSM with the default options (float32, eager) in the same "
+    help="also time PSM eager in float32 (no graphs, no compile) in the same "
     "rounds: what --predictor-dtype, --compile or --cuda-graph gain on this card",
   )
   ap.add_argument(
@@ -99,8 +100,8 @@ def main() -> None:
     jobs["psm_unfused"] = (TASKS["psm"], (*options[:3], False))
   if args.with_uncompiled_psm:
     jobs["psm_uncompiled"] = (TASKS["psm"], (options[0], False, *options[2:]))
-  if args.with_default_psm:
-    jobs["psm_default"] = (TASKS["psm"], ("float32", False, False, False))
+  if args.with_eager_psm:
+    jobs["psm_eager"] = (TASKS["psm"], ("float32", False, False, False))
   times: dict[str, list[float]] = {k: [] for k in jobs}
   with tempfile.TemporaryDirectory() as tmp:
     runners = {

@@ -1,5 +1,6 @@
-"""`StyleStateCfg.cuda_graph` on the CPU: refused with a clear reason, and
-the graphed writers' contract checked on their eager code.
+"""`StyleStateCfg.cuda_graph` on the CPU: off by default, refused with a clear
+reason when asked for, and the graphed writers' contract checked on their
+eager code.
 
 CUDA graphs need a GPU, which the tests never see (conftest hides it); the
 graphed update is checked against the eager one on the device by
@@ -28,6 +29,17 @@ def _with(**fields):
 def test_cuda_graph_on_the_cpu_is_refused(make_env):
   with pytest.raises(ValueError, match="needs a CUDA device, not cpu"):
     make_env("G1-Velocity-PSM", edit=_with(cuda_graph=True))
+
+
+def test_cuda_graphs_are_off_by_default_on_the_cpu(make_env):
+  """The default (None) replays graphs on CUDA only: on the CPU the state and
+  r_up run their eager writers."""
+  env = make_env("G1-Velocity-PSM", num_envs=2)
+  state = env.command_manager.get_term("psm")
+  r_up = env.reward_manager.get_term_cfg("style_upper_body").func
+  assert state.cfg.cuda_graph is None and state.graphed is False
+  assert not isinstance(state._write_all, GraphedStep)
+  assert not isinstance(r_up._write, GraphedStep)
 
 
 def test_graphed_step_refuses_cpu_tensors():

@@ -4,7 +4,8 @@
 - `state.py`: `StyleState`, the command term that advances the per-env
   buffers (`buffers.py`) every step, from the simulator's arrays (`reads.py`)
   through the pure step functions (`update.py`) and the frozen predictor
-  (`predictor_io.py`), compiled or CUDA-graphed on request (`cuda_graph.py`);
+  (`predictor_io.py`), replayed from CUDA graphs on CUDA devices
+  (`cuda_graph.py`), compiled on request;
 - `rewards.py`: the upper-body, gait and step rewards (kernels in `kernels.py`);
 - `curriculum.py`: locomotion first, style later;
 - `ghost.py`: the style target drawn beside the robot in `mjlab play`.

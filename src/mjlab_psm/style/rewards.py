@@ -46,8 +46,8 @@ class style_upper_body:
 
   `sigma` maps joint-name patterns to radians (mjlab's regex-dict style) or is
   one float for all joints. Each call returns the term's own buffer, which
-  the next call overwrites (the reward manager only reads it); with
-  `StyleStateCfg.cuda_graph` the call is one replay of a CUDA graph, and with
+  the next call overwrites (the reward manager only reads it); where the
+  state replays CUDA graphs (`StyleState.graphed`) the call is one too, and with
   `compile` the kernel and mask are compiled.
   """
 
@@ -62,7 +62,7 @@ class style_upper_body:
     self.reward = torch.zeros(env.num_envs, device=env.device)
     self._reward = compiled(masked_pose_reward, state.cfg.compile)
     self._write: Callable[[], None] = self._write_reward
-    if state.cfg.cuda_graph:
+    if state.graphed:
       self._write = GraphedStep(self._write_reward, self._writes())
 
   def __call__(

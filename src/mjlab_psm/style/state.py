@@ -78,13 +78,14 @@ class StyleStateCfg(CommandTermCfg):
   the gait match through `torch.compile` (fused kernels: the GPU step is
   launch-bound). The predictor call is not compiled; with `cuda_graph`, the
   graphs record the compiled kernels. Timings: benchmarks/README.md."""
-  cuda_graph: bool = False
+  cuda_graph: bool | None = None
   """Replay the per-step update of all envs (simulator reads, features,
   predictor query, online errors, buffer writes), the gait match and the
   `style_upper_body` reward from CUDA graphs, recorded at their first call:
-  one launch each where eager code issues hundreds. CUDA devices only; a
-  reset's update (some envs) stays eager. Off by default until
-  `benchmarks/psm_cuda_graph_check.py` passes it on a GPU (benchmarks/README.md)."""
+  one launch each where eager code issues hundreds; a reset's update (some
+  envs) stays eager. None: on CUDA devices, off elsewhere; True refuses a
+  CPU device. The graphs equal the eager code (`benchmarks/psm_cuda_graph_check.py`)
+  and cut PSM's iteration-time overhead (benchmarks/README.md)."""
 
   def build(self, env: ManagerBasedRlEnv) -> StyleState:
     return StyleState(self, env)
@@ -103,10 +104,13 @@ class StyleState(CommandTerm):
       raise ValueError(
         f"forecast_step must be in [0, {HORIZON}), got {cfg.forecast_step}"
       )
-    if cfg.cuda_graph and not str(self.device).startswith("cuda"):
+    on_cuda = str(self.device).startswith("cuda")
+    if cfg.cuda_graph and not on_cuda:
       raise ValueError(
         f"StyleStateCfg.cuda_graph needs a CUDA device, not {self.device}"
       )
+    self.graphed = on_cuda if cfg.cuda_graph is None else cfg.cuda_graph
+    """Whether the per-step calls replay CUDA graphs (`cfg.cuda_graph` resolved)."""
     spec = ROBOTS[cfg.robot]
     self.layout = FeatureLayout.from_robot(spec)
     self.robot: Entity = env.scene[cfg.entity_name]
@@ -131,7 +135,7 @@ class StyleState(CommandTerm):
     recompiling per batch size."""
     self._write_all: Callable[[], None] = partial(self._write_update, None)
     self._write_gait: Callable[[], None] = self._write_gait_rewards
-    if cfg.cuda_graph:
+    if self.graphed:
       # The twist command is the one tensor read whose storage this project
       # does not keep in place.
       self._write_all = GraphedStep(
