@@ -58,7 +58,7 @@ def earlier_results(path: Path) -> dict:
 
 
 def nominal_rollouts(
-  spec: PolicySpec, clips: Path, progress: bool = True
+  spec: PolicySpec, clips: Path
 ) -> tuple[list[Schedule], list[Trial], Rollouts]:
   """`spec`'s nominal trials of every held-out clip window (one replica, seed
   0), in one batch of envs on the CPU, each beside its window's schedule."""
@@ -69,8 +69,7 @@ def nominal_rollouts(
   try:
     policy = load_policy(spec, env, warn=False)
     specs = [t.spec for t in trials]
-    label = spec.name if progress else None
-    rollouts = run_rollouts(env, policy, specs, 0, NOMINAL.fall_height, label)
+    rollouts = run_rollouts(env, policy, specs, 0, NOMINAL.fall_height, spec.name)
   finally:
     env.close()
   return schedules, trials, rollouts
