@@ -32,8 +32,9 @@
 # matched start for both and saves 300 iterations of device time. Without
 # IN_DIR/psm.pt or IN_DIR/vanilla_FORK.pt, PSM waits for this chunk's Vanilla
 # to write model_FORK.pt. PSM_PREDICTOR (a path) gives PSM runs that predictor
-# instead of the bundled one (e.g. results/policies/predictor_g1_v1.pt); a run
-# continues only on the predictor it started with. PSM_ARGS adds train arguments to PSM runs,
+# instead of the bundled one (e.g. src/mjlab_psm/assets/predictor_g1.pt, that
+# of the seed-42 `psm` runs); a run continues only on the predictor it started
+# with (its checkpoints record it). PSM_ARGS adds train arguments to PSM runs,
 # e.g. `RUNS=psm_steplen PSM_ARGS="--reward-weight style_step_length 1.0"`
 # continues IN_DIR/psm_steplen.pt (a copy of psm.pt) with a stronger pull.
 set -uo pipefail

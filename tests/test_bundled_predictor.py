@@ -2,12 +2,18 @@
 real held-out clips."""
 
 import json
+from pathlib import Path
 
 import pytest
 import torch
 
-from mjlab_psm.constants import bundled_predictor_path
+from mjlab_psm.constants import (
+  BUNDLED_PREDICTOR,
+  LAFAN1_PREDICTOR,
+  bundled_predictor_path,
+)
 from mjlab_psm.predictor import load_predictor
+from mjlab_psm.style.provenance import RECORD, predictor_record
 
 HELD_OUT = ("walk1_subject2", "walk3_subject2")
 
@@ -38,24 +44,31 @@ def test_bundled_predictor_loads_with_plain_torch(fresh_jit_load, tmp_path):
 def test_bundled_predictor_beats_both_baselines_on_held_out_clips(
   shared_clips_dir, run_psm, tmp_path
 ):
-  out = tmp_path / "eval.json"
-  args = ("predictor", "eval", "--clips", str(shared_clips_dir), "--json", str(out))
-  run_psm(*args, "--clip-names", *HELD_OUT)
-  results = json.loads(out.read_text())
-  rmse = results["upper_body_rmse"]["predictor"]
-  base = results["baselines"]
+  """On LAFAN1's held-out subject the bundled predictor beats the baselines and
+  is no worse than the LAFAN1-only network it replaced."""
+  results = {}
+  for name in (BUNDLED_PREDICTOR, LAFAN1_PREDICTOR):
+    out = tmp_path / f"{name}.json"
+    args = ("predictor", "eval", "--clips", str(shared_clips_dir), "--json", str(out))
+    path = bundled_predictor_path(name)
+    run_psm(*args, "--clip-names", *HELD_OUT, "--predictor", str(path))
+    results[name] = json.loads(out.read_text())
+  bundled = results[BUNDLED_PREDICTOR]
+  rmse, base = bundled["upper_body_rmse"]["predictor"], bundled["baselines"]
+  before = results[LAFAN1_PREDICTOR]["upper_body_rmse"]["predictor"]
   print(
-    f"held-out upper-body RMSE {rmse:.4f}, mean pose "
+    f"held-out upper-body RMSE {rmse:.4f} (LAFAN1-only {before:.4f}), mean pose "
     f"{base['mean_pose']['upper_body_rmse']:.4f}, linear "
     f"{base['linear']['upper_body_rmse']:.4f}"
   )
-  assert sorted(results["clips"]) == sorted(HELD_OUT)
+  assert sorted(bundled["clips"]) == sorted(HELD_OUT)
   assert rmse < base["mean_pose"]["upper_body_rmse"]
   assert rmse < base["linear"]["upper_body_rmse"]
+  assert rmse <= before
 
 
 @pytest.mark.slow
-def test_multi_source_predictor_beats_the_baselines_on_a_source_none_fitted_on(
+def test_bundled_predictor_beats_the_baselines_on_a_source_none_fitted_on(
   shared_clips_dir, run_psm, tmp_path
 ):
   """humanoid-gym's ACCAD walks (evaluation only: no licence), beside the
@@ -64,14 +77,12 @@ def test_multi_source_predictor_beats_the_baselines_on_a_source_none_fitted_on(
   clips = shared_clips_dir.parent / "humanoid_gym_g1_walk"
   if not clips.is_dir():
     pytest.skip(f"missing data: no humanoid-gym clips in {clips} (docs/data.md)")
-  path = bundled_predictor_path().with_name("predictor_g1_sources.pt")
-  posture = load_predictor(path).metadata.get("posture")
+  posture = load_predictor(bundled_predictor_path()).metadata.get("posture")
   assert posture and "humanoid_gym" not in posture["sources"]
   assert not set(HELD_OUT) & set(posture["clips"])
   out = tmp_path / "eval.json"
   run_psm(
     *("predictor", "eval", "--clips", str(clips), "--json", str(out)),
-    *("--predictor", str(path)),
     *("--train-data", str(shared_clips_dir)),
   )
   results = json.loads(out.read_text())
@@ -80,3 +91,16 @@ def test_multi_source_predictor_beats_the_baselines_on_a_source_none_fitted_on(
   assert rmse < base["linear"]["upper_body_rmse"]
   swing = results["swing_error"]
   assert swing["predictor"]["upper_body"] < swing["zero_swing"]["upper_body"]
+
+
+def test_published_psm_policies_name_a_packaged_predictor():
+  """Every PSM checkpoint in results/policies records the predictor it was
+  trained on (`style.provenance`), a file the package ships."""
+  root = Path(__file__).parents[1] / "results" / "policies"
+  checkpoints = sorted(root.rglob("psm*.pt"))
+  assert len(checkpoints) >= 4
+  for checkpoint in checkpoints:
+    infos = torch.load(checkpoint, map_location="cpu", weights_only=False)["infos"]
+    record = infos[RECORD]
+    path = bundled_predictor_path(record["file"])
+    assert record == predictor_record(str(path)), checkpoint

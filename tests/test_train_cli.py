@@ -8,6 +8,8 @@ import subprocess
 import onnx
 import pytest
 
+from mjlab_psm.constants import BUNDLED_PREDICTOR
+
 pytestmark = pytest.mark.slow
 
 
@@ -76,6 +78,52 @@ def test_training_resumes_from_a_carried_checkpoint(exports, run_psm, tmp_path):
   assert any(int(n[6:-3]) > done for n in saved), (ckpt, saved)
   (env_yaml,) = new[0].rglob("env.yaml")
   assert f"predictor_path: {predictor}" in env_yaml.read_text()
+  # The copy is the same predictor: same record but for the file's name.
+  record = _predictor_record(sorted(new[0].glob("model_*.pt"))[-1])
+  assert record == {**_predictor_record(ckpt), "file": predictor.name}
+
+
+def _predictor_record(checkpoint) -> dict:
+  import torch
+
+  return torch.load(checkpoint, map_location="cpu", weights_only=False)["infos"][
+    "psm_predictor"
+  ]
+
+
+def test_a_run_continues_only_on_the_predictor_it_started_with(
+  exports, run_psm, tmp_path
+):
+  """Checkpoints record their predictor (`style.provenance`): another file is
+  refused before any env is built, and a checkpoint that records none
+  continues only on a predictor named with --predictor."""
+  import hashlib
+
+  import torch
+
+  from mjlab_psm.constants import LAFAN1_PREDICTOR, bundled_predictor_path
+
+  ckpt = exports["G1-Velocity-PSM"]["checkpoint"]
+  record = _predictor_record(ckpt)
+  sha = hashlib.sha256(bundled_predictor_path().read_bytes()).hexdigest()
+  assert record == {"file": BUNDLED_PREDICTOR, "sha256": sha}
+  train = ("train", "--num-envs", "2", "--iterations", "1")
+  other = bundled_predictor_path(LAFAN1_PREDICTOR)
+  resume = ("--resume-from", str(ckpt), "--predictor", str(other))
+  out = run_psm(*train, *resume, cwd=tmp_path, ok=False)
+  assert out.returncode == 1, out.stderr[-2000:]
+  assert (
+    f"was trained on predictor {BUNDLED_PREDICTOR} (sha256 {sha[:12]}), "
+    f"this run loads {LAFAN1_PREDICTOR}"
+  ) in out.stderr
+  assert not (tmp_path / "logs").exists()
+  state = torch.load(ckpt, map_location="cpu", weights_only=False)
+  del state["infos"]["psm_predictor"]
+  torch.save(state, unrecorded := tmp_path / ckpt.name)
+  out = run_psm(*train, "--resume-from", str(unrecorded), cwd=tmp_path, ok=False)
+  assert out.returncode == 1, out.stderr[-2000:]
+  assert "does not record its predictor" in out.stderr
+  assert f"assets/{LAFAN1_PREDICTOR}" in out.stderr
 
 
 def test_predictor_flag_is_refused_without_style_terms(run_psm, tmp_path):
@@ -163,6 +211,11 @@ def test_psm_forks_from_a_vanilla_checkpoint(exports, run_psm, tmp_path):
   train = ("train", "--num-envs", "4", "--iterations", "2", "--fork-from", str(ckpt))
   out = run_psm(*train, cwd=tmp_path)
   assert "Loading model checkpoint" in out.stdout
+  # The fork starts the PSM run's predictor record.
+  runs = (tmp_path / "logs" / "rsl_rl" / "g1_velocity_psm").iterdir()
+  (run,) = [p for p in runs if not p.name.startswith("forked_")]
+  record = _predictor_record(sorted(run.glob("model_*.pt"))[-1])
+  assert record["file"] == BUNDLED_PREDICTOR
   out = run_psm(*train, "--task", "G1-Velocity-Vanilla", cwd=tmp_path, ok=False)
   assert out.returncode != 0 and "has no style target" in out.stderr
   # Resuming (not forking) Vanilla as PSM: the narrower critic is named, with the fix.

@@ -11,14 +11,14 @@ source (humanoid_gym, no licence) is never fitted on.
 Each row scores two predictors on its held-out source:
 
 - `lafan1_only`: the network trained on LAFAN1 alone (`--network`, default
-  the bundled one) as it is;
+  the package's `predictor_g1.pt`) as it is;
 - `posture_head`: the same network with a posture head (`predictor/posture.py`)
   fitted on the row's training sources.
 
 A network that saw the held-out source cannot score it: for the row that
 leaves LAFAN1 out, `--network-for lafan1=PATH` names one trained on the other
-sources, or `--train-updates N` trains one first (swing-only targets, as the
-bundled one); else the row is skipped.
+sources, or `--train-updates N` trains one first (swing-only targets, as
+`predictor_g1.pt`); else the row is skipped.
 
   python results/predictor_sources/loso.py --windows .work/src \
     --json results/predictor_sources/loso.json
@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mjlab_psm.constants import bundled_predictor_path
+from mjlab_psm.constants import LAFAN1_PREDICTOR, bundled_predictor_path
 from mjlab_psm.predictor import (
   PredictorConfig,
   TrainConfig,
@@ -57,7 +57,7 @@ ROWS = {
   "humanoid_gym": (TRAINABLE, ("humanoid_gym",)),
 }
 """LAFAN1 counts twice: left out whole, and its held-out subject 2 (never fitted
-on by anyone: the bundled predictor's held-out clips)."""
+on by anyone: the held-out clips of every predictor here)."""
 
 
 def windows(folder: Path, keys: tuple[str, ...], kind: str):
@@ -86,7 +86,7 @@ def main() -> None:
   ap.add_argument("--json", type=Path, required=True)
   args = ap.parse_args()
 
-  network = args.network or bundled_predictor_path()
+  network = args.network or bundled_predictor_path(LAFAN1_PREDICTOR)
   given = {r: Path(p) for r, p in (kv.split("=", 1) for kv in args.network_for)}
   seen = tuple(load_predictor(network).metadata["training"]["data"]["train_clips"])
   out: dict[str, Any] = {

@@ -50,9 +50,15 @@ STD_FLOOR = 1e-3
 PredictorFormat = Literal["torchscript", "state_dict"]
 """The predictor file formats `predictor.export_predictor` writes."""
 
-BUNDLED_PREDICTOR = "predictor_g1.pt"
-"""Trained by this project on LAFAN1-G1 walking (its model card lies beside it)."""
+BUNDLED_PREDICTOR = "predictor_g1_sources.pt"
+"""The LAFAN1-G1 network with a posture head fitted on LAFAN1, TWIST2 and
+ProtoMotions (its model card lies beside it)."""
+
+LAFAN1_PREDICTOR = "predictor_g1.pt"
+"""The network alone, trained on LAFAN1-G1 walking: the bundled predictor of
+mjlab-psm 0.1, kept beside it and loadable by path."""
 
 
-def bundled_predictor_path() -> Path:
-  return Path(str(files("mjlab_psm") / "assets" / BUNDLED_PREDICTOR))
+def bundled_predictor_path(name: str = BUNDLED_PREDICTOR) -> Path:
+  """The packaged predictor file `name` (default: the bundled predictor)."""
+  return Path(str(files("mjlab_psm") / "assets" / name))

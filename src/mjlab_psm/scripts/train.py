@@ -105,16 +105,21 @@ def train_config(args: Train) -> TrainConfig:
     from mjlab_psm.style.config import use_predictor
 
     use_predictor(cfg.env, args.task, args.predictor)
-  start, widen = args.resume_from, 0
+  start, widen, infos = args.resume_from, 0, {}
+  if args.resume_from is not None:
+    check_resume_keeps_predictor(cfg.env, args.resume_from)
   if args.fork_from is not None:
+    from mjlab_psm.style.config import STATE
+    from mjlab_psm.style.provenance import RECORD, predictor_record
     from mjlab_psm.tasks.fork import style_target_inputs
 
     start, widen = args.fork_from, style_target_inputs(cfg.env, args.task)
+    infos = {RECORD: predictor_record(cfg.env.commands[STATE].predictor_path)}
   if start is not None:
     from mjlab_psm.tasks.fork import stage_checkpoint
 
     experiment_dir = Path(args.log_root) / cfg.agent.experiment_name
-    run, checkpoint = stage_checkpoint(start, experiment_dir, widen)
+    run, checkpoint = stage_checkpoint(start, experiment_dir, widen, infos)
     cfg.agent.resume, cfg.agent.load_run, cfg.agent.load_checkpoint = (
       True,
       run,
@@ -122,6 +127,29 @@ def train_config(args: Train) -> TrainConfig:
     )
   gpu_ids = None if args.device == "cpu" else [0]
   return replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids)
+
+
+def check_resume_keeps_predictor(env_cfg, checkpoint: Path) -> None:
+  """A PSM run continues on the predictor it was trained on
+  (`style.provenance`): refused here, before any env is built, where the
+  checkpoint records one (one that does not may be Vanilla's, which the
+  runner refuses with its own reason)."""
+  from mjlab_psm.style.config import STATE
+
+  state = env_cfg.commands.get(STATE)
+  if state is None:
+    return
+  import torch
+
+  from mjlab_psm.style import provenance
+
+  infos = torch.load(checkpoint, map_location="cpu", weights_only=False).get("infos")
+  if provenance.RECORD not in (infos or {}):
+    return
+  try:
+    provenance.check_resumed_predictor(infos, state.predictor_path, checkpoint)
+  except ValueError as e:
+    raise InputError(f"--resume-from {e}") from None
 
 
 def run_dirs(experiment_dir: Path) -> set[Path]:

@@ -43,6 +43,7 @@ from mjlab_psm.style.buffers import MatchBuffers, StyleBuffers
 from mjlab_psm.style.cuda_graph import GraphedStep
 from mjlab_psm.style.metrics import episode_metrics
 from mjlab_psm.style.predictor_io import load_style_predictor
+from mjlab_psm.style.provenance import predictor_record
 from mjlab_psm.style.reads import PoseReads
 from mjlab_psm.style.update import FeatureUpdate, ForecastUpdate, StepFunctions
 
@@ -119,6 +120,8 @@ class StyleState(CommandTerm):
     self.predictor = load_style_predictor(
       cfg.predictor_path, self.layout, self.device
     ).to(self._predictor_dtype)
+    self.predictor_record = predictor_record(cfg.predictor_path)
+    """The predictor's file name and SHA-256, which checkpoints keep (`provenance`)."""
     self.buffers = StyleBuffers.zeros(
       self.num_envs, self.layout, cfg.contact.duty_window, self.device
     )

@@ -81,16 +81,22 @@ def _optimizer_index(checkpoint: dict[str, Any]) -> int:
 
 
 def stage_checkpoint(
-  path: Path, experiment_dir: Path, widen_critic_by: int = 0
+  path: Path,
+  experiment_dir: Path,
+  widen_critic_by: int = 0,
+  infos: dict[str, Any] | None = None,
 ) -> tuple[str, str]:
   """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
-  GPU checkpoint resumes anywhere; returns mjlab's (load_run, load_checkpoint)."""
+  GPU checkpoint resumes anywhere, with `infos` added to its own (a fork's
+  predictor record); returns mjlab's (load_run, load_checkpoint)."""
   if not path.is_file():
     raise FileNotFoundError(f"{path}: no such checkpoint")
   run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
   state = torch.load(path, map_location="cpu", weights_only=False)
   if widen_critic_by:
     state = widen_critic(state, widen_critic_by)
+  if infos:
+    state["infos"] = {**(state.get("infos") or {}), **infos}
   (experiment_dir / run).mkdir(parents=True, exist_ok=True)
   torch.save(state, experiment_dir / run / path.name)
   return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"

@@ -20,6 +20,7 @@ import onnx
 from mjlab.tasks.velocity.rl import VelocityOnPolicyRunner
 
 from mjlab_psm.style.config import STATE
+from mjlab_psm.style.provenance import RECORD, check_resumed_predictor
 
 TRAINING_ONLY_COMMANDS = (STATE,)
 
@@ -94,8 +95,19 @@ class SavesWhenStopped(VelocityOnPolicyRunner):
 
 
 class PsmOnPolicyRunner(SavesWhenStopped):
+  """Saves the predictor's record in every checkpoint and continues a
+  checkpoint only on the predictor it was trained on (`style.provenance`)."""
+
   def save(self, path: str, infos=None):
-    super().save(path, infos)
+    state = self.env.unwrapped.command_manager.get_term(STATE)
+    super().save(path, {**(infos or {}), RECORD: state.predictor_record})
     _, _, onnx_path = self._get_export_paths(path)
     if onnx_path.exists():
       drop_training_only_commands(onnx_path)
+
+  def load(self, path: str, load_cfg: dict | None = None, *args, **kwargs) -> dict:
+    infos = super().load(path, load_cfg, *args, **kwargs)
+    if load_cfg is None:  # the whole training state: the run goes on
+      state = self.env.unwrapped.command_manager.get_term(STATE)
+      check_resumed_predictor(infos, state.cfg.predictor_path, path)
+    return infos
