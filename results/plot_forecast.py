@@ -6,7 +6,8 @@ clip would be asked to do with its arms) beside the clip's own joint angles,
 for a few arm joints over the longest walking segment's first seconds.
 
   python results/plot_forecast.py ../shared/data/lafan1_g1_walk/walk1_subject2.csv \
-    --predictor v1=results/policies/predictor_g1_v1.pt --predictor bundled= \
+    --predictor v1=results/policies/predictor_g1_v1.pt \
+    --predictor predictor_g1=src/mjlab_psm/assets/predictor_g1.pt --predictor bundled= \
     --out results/forecast_walk1_subject2.png
 """
 

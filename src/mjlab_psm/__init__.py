@@ -1,3 +1,3 @@
 """Predictive Style Matching (PSM) for humanoid locomotion, as an mjlab plugin."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
