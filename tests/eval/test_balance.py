@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.constants import CONTROL_FPS, LAFAN1_PREDICTOR, bundled_predictor_path
 from mjlab_psm.eval.balance import ACTION_TERMS, replay_rates
 from mjlab_psm.eval.schedules import clip_schedules
 from mjlab_psm.motion import load_clips
@@ -33,17 +33,31 @@ def test_replay_pays_the_clip_its_steps(windows):
   assert by_term["style_stride"] > 0.3 and by_term["style_step_period"] > 0.3
   assert all(by_term[t] == 0 for t in ACTION_TERMS if t in by_term)
   assert not rates.fell.any()
+  # Another predictor (the LAFAN1 network alone) asks for other arms.
+  lafan1 = replay_rates(
+    "G1-Velocity-PSM",
+    schedules,
+    clips,
+    predictor=bundled_predictor_path(LAFAN1_PREDICTOR),
+  )
+  upper = rates.terms.index("style_upper_body")
+  assert lafan1.terms == rates.terms
+  assert abs(lafan1.rates[:, upper] - rates.rates[:, upper]).max() > 1e-3
 
 
 def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
   shared_clips_dir, run_psm, tmp_path
 ):
   """The PSM policy trained on the old default (850 iterations) shuffles: the
-  new default pays the clip's gait more than it, chiefly through the step
-  rewards; the JSON has every group and term."""
+  new default, with the predictor that policy was trained on, pays the
+  clip's gait more than it, chiefly through the step rewards; the JSON has
+  every group and term."""
   out = tmp_path / "balance.json"
+  predictor = bundled_predictor_path(LAFAN1_PREDICTOR)
   run_psm(
     "reward-balance",
+    "--predictor",
+    str(predictor),
     "--clips",
     str(shared_clips_dir),
     "--clip-names",
@@ -58,6 +72,7 @@ def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
     str(out),
   )
   result = json.loads(out.read_text())
+  assert result["predictor"] == str(predictor)
   assert set(result["groups"]) >= {"all", "walk1_subject2"}
   group = result["groups"]["all"]
   assert group["difference"] == pytest.approx(
@@ -81,6 +96,11 @@ def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
     (("--clip-names", "walk9_subject9"), "no clip or source named"),
     (("--kinds", "sideways"), "--kinds"),
     (("--policy", "missing.pt"), "no such file"),
+    (("--predictor", "missing.pt"), "no such file"),
+    (
+      ("--task", "G1-Velocity-Vanilla", "--predictor", str(bundled_predictor_path())),
+      "has no PSM style terms",
+    ),
     (
       ("--policy", f"{REPO_POLICIES}/tracking_walk1_subject2.pt"),
       "takes",

@@ -70,13 +70,14 @@ def replay_rates(
   device: str = "cpu",
   preroll_s: float = 1.0,
   robot: RobotSpec = G1,
+  predictor: Path | None = None,
 ) -> TermRates:
   """Every reward term's rate on the clips' own motion, one env per window.
 
   `clips` maps a schedule's `clip` to that clip at the control rate (the
   frames its `start_frame` counts)."""
   names = sorted({s.clip for s in schedules})
-  env = EvalEnv(task, len(schedules), device, 0, robot)
+  env = EvalEnv(task, len(schedules), device, 0, robot, predictor=predictor)
   try:
     mj = env.env
     mj.reset()
@@ -118,11 +119,12 @@ def policy_rates(
   schedules: Sequence[Schedule],
   device: str = "cpu",
   protocol: ProtocolCfg | None = None,
+  predictor: Path | None = None,
 ) -> TermRates:
   """Every reward term's rate on a policy's nominal trials of the windows, in
   its task (`spec.task`)."""
   cfg = replace(protocol or ProtocolCfg(), seeds=1, envelope="none")
-  env = EvalEnv(spec.task, len(schedules), device, 0)
+  env = EvalEnv(spec.task, len(schedules), device, 0, predictor=predictor)
   try:
     trials = [t for t in plan(schedules, cfg, env.limits) if t.group == "nominal"]
     policy = load_policy(spec, env)
@@ -194,6 +196,7 @@ def balance(
   clips: dict[str, Clip],
   policy: PolicySpec | None = None,
   device: str = "cpu",
+  predictor: Path | None = None,
 ) -> dict:
   """The reward balance as a JSON-able dict (module doc): per window, and
   pooled over every window, each kind of window and each clip. The policy
@@ -203,8 +206,10 @@ def balance(
     raise EvalError(f"policy of task {policy.task!r} given to price {task!r}")
   if not schedules:
     raise EvalError("reward balance: no clip windows to replay")
-  run = None if policy is None else policy_rates(policy, schedules, device)
-  replay = replay_rates(task, schedules, clips, device)
+  run = None
+  if policy is not None:
+    run = policy_rates(policy, schedules, device, predictor=predictor)
+  replay = replay_rates(task, schedules, clips, device, predictor=predictor)
   groups = {"all": np.ones(len(schedules), dtype=bool)}
   for kind in KINDS:
     groups[kind] = np.array([s.kind == kind for s in schedules])
@@ -213,6 +218,7 @@ def balance(
   return {
     "task": task,
     "policy": None if policy is None else str(policy.path),
+    "predictor": None if predictor is None else str(predictor),
     "excluded_terms": [t for t in replay.terms if t in ACTION_TERMS],
     "windows": [
       {

@@ -34,6 +34,7 @@ from mjlab.tasks.velocity.mdp import UniformVelocityCommandCfg
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.eval.config import EvalError
 from mjlab_psm.robots import G1, RobotSpec
+from mjlab_psm.style.config import use_predictor
 from mjlab_psm.style.state import TWIST
 from mjlab_psm.tasks.tracking.clip import MOTION, use_clip
 from mjlab_psm.tasks.tracking.clip import tracks_clip as config_tracks_clip
@@ -119,7 +120,8 @@ class EvalEnv:
   """The built environment and the handles a rollout reads and writes.
 
   `clip`: the clip file a tracking task plays (required there, refused for a
-  velocity task).
+  velocity task). `predictor`: the predictor a PSM task's style terms run
+  instead of the bundled one.
   """
 
   def __init__(
@@ -130,8 +132,11 @@ class EvalEnv:
     seed: int = 0,
     robot: RobotSpec = G1,
     clip: Path | None = None,
+    predictor: Path | None = None,
   ):
     cfg, self.limits = eval_env_cfg(task, num_envs, seed, clip)
+    if predictor is not None:
+      use_predictor(cfg, task, predictor)
     self.task = task
     self.agent_cfg = load_rl_cfg(task)
     self.env = ManagerBasedRlEnv(cfg=cfg, device=device)

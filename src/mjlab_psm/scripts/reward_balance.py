@@ -40,6 +40,8 @@ class RewardBalance:
   """Length of every window."""
   max_windows: int | None = None
   """At most this many windows per clip; default: all."""
+  predictor: Path | None = None
+  """PSM tasks only: the predictor the style terms run; default: the bundled one (price a policy with the predictor it was trained on)."""
   device: Literal["cpu", "cuda"] = "cpu"
   """'cpu' or 'cuda' (GPU 0)."""
   out: Path | None = None
@@ -54,6 +56,10 @@ def run(args: RewardBalance) -> None:
   check_positive("--duration-s", args.duration_s)
   check_positive("--clearance", args.clearance)
   check_at_least("--max-windows", args.max_windows, 1)
+  if args.predictor is not None:
+    from mjlab_psm.predictor import load_predictor
+
+    load_predictor(args.predictor)
   from mjlab_psm.eval.balance import (
     balance,
     balance_windows,
@@ -75,7 +81,7 @@ def run(args: RewardBalance) -> None:
     args.kinds,
     args.clearance if args.cleared else None,
   )
-  result = balance(args.task, schedules, clips, policy, device)
+  result = balance(args.task, schedules, clips, policy, device, args.predictor)
   result["clips"] = list(clips)
   result["cleared"] = args.clearance if args.cleared else None
   print(table(result))
