@@ -1,0 +1,123 @@
+"""The upper-body reward on the clips' own arms against arms held at the
+default pose, under a predictor: which the reward pays more, and per joint why.
+
+Each walking segment of the clips (its first 10 s, segments of 4 s or more)
+is replayed kinematically in G1-Velocity-PSM (one env, Warp's CPU backend),
+its own twist as the command, twice: with the clip's arms, and with the upper
+body frozen at the robot's default pose; the legs and the forecast are the
+same in both (the predictor reads no arm). Per segment the mean `style_upper_body`
+value (r_up, weight 1), and per joint the mean (q - target)^2 / sigma^2 that
+r_up = exp(-mean over joints) is made of.
+
+  python results/predictor_sources/replay_arms.py ../shared/data/lafan1_g1_walk \
+    --clip-names walk1_subject2 walk3_subject2 [--predictor FILE] [--json OUT]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from mjlab.envs import ManagerBasedRlEnv
+from mjlab.tasks.registry import load_env_cfg
+
+from mjlab_psm.constants import CONTROL_FPS
+from mjlab_psm.eval.replay import ClipReplay
+from mjlab_psm.features.offline import command_twist
+from mjlab_psm.motion import WalkingFilterCfg, load_clips, walking_segments
+from mjlab_psm.robots import G1
+from mjlab_psm.style.config import use_predictor
+from mjlab_psm.style.kernels import joint_sigmas
+
+TASK = "G1-Velocity-PSM"
+MODES = ("clip", "frozen")
+
+
+def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray]:
+  """Mean r_up over the segment's valid steps, and per joint the mean
+  (q - target)^2 / sigma^2."""
+  state = env.command_manager.get_term("psm")
+  term = env.reward_manager.get_term_cfg("style_upper_body")
+  command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
+  upper = list(state.layout.upper_body_joint_ids)
+  names = list(state.layout.target_names[: len(upper)])
+  sigma = torch.tensor(joint_sigmas(term.params["sigma"], names))
+  default = state.robot.data.default_joint_pos[0, state.reads.joint_ids]
+  rep, twist = ClipReplay(env, seg, G1), command_twist(seg)
+  state.reset(torch.arange(1))
+  rewards, errors = [], []
+  for t in range(seg.num_frames):
+    q = rep.joint_pos[t].clone()
+    if frozen:
+      q[upper] = default[upper]
+    rep.write(t, joint_pos=q)
+    if state.buffers.forecast_valid[0]:
+      rewards.append(term.func(env, **term.params)[0].item())
+      errors.append(((q[upper] - state.command[0, : len(upper)]) / sigma) ** 2)
+    command[:] = twist[t]
+    state.compute(dt=env.step_dt)
+  return float(np.mean(rewards)), torch.stack(errors).mean(0).numpy()
+
+
+def main() -> None:
+  ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+  ap.add_argument("clips", type=Path)
+  ap.add_argument("--clip-names", nargs="+", required=True)
+  ap.add_argument(
+    "--predictor", type=Path, default=None, help="default: the bundled one"
+  )
+  ap.add_argument("--json", type=Path, default=None)
+  args = ap.parse_args()
+  cfg = load_env_cfg(TASK, play=True)
+  cfg.scene.num_envs = 1
+  cfg.events.pop("push_robot", None)
+  if args.predictor is not None:
+    use_predictor(cfg, TASK, args.predictor)
+  env = ManagerBasedRlEnv(cfg, device="cpu")
+  env.reset()
+  state = env.command_manager.get_term("psm")
+  names = list(state.layout.target_names[: len(state.layout.upper_body_joint_ids)])
+  segments, errors = [], {m: [] for m in MODES}
+  try:
+    for clip in load_clips(args.clips, names=tuple(args.clip_names)):
+      for k, seg in enumerate(walking_segments(clip, WalkingFilterCfg())):
+        if seg.num_frames < round(4 * CONTROL_FPS):
+          continue
+        seg = seg.segment(0, min(seg.num_frames, round(10 * CONTROL_FPS)))
+        row = {"clip": clip.name, "segment": k, "frames": seg.num_frames}
+        for mode in MODES:
+          row[mode], e = replay(env, seg, frozen=mode == "frozen")
+          errors[mode].append(e)
+        segments.append(row)
+        print(
+          f"{clip.name} segment {k}: r_up clip {row['clip']:.3f}, frozen {row['frozen']:.3f}"
+        )
+  finally:
+    env.close()
+  result = {
+    "predictor": str(args.predictor or state.predictor_record["file"]),
+    "segments": segments,
+    "mean": {m: float(np.mean([s[m] for s in segments])) for m in MODES},
+    "clip_wins": int(sum(s["clip"] > s["frozen"] for s in segments)),
+    "joint_error": {
+      m: dict(zip(names, np.mean(errors[m], 0).round(3).tolist(), strict=True))
+      for m in MODES
+    },
+  }
+  print(
+    f"{result['predictor']}: mean r_up clip {result['mean']['clip']:.3f}, frozen "
+    f"{result['mean']['frozen']:.3f}; the clip wins {result['clip_wins']} of {len(segments)}"
+  )
+  for j in names:
+    e = [result["joint_error"][m][j] for m in MODES]
+    print(f"  {j:28s} (q - target)^2 / sigma^2: clip {e[0]:.2f}, frozen {e[1]:.2f}")
+  if args.json is not None:
+    args.json.write_text(json.dumps(result, indent=1))
+    print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+  main()
