@@ -113,8 +113,8 @@ def test_a_run_continues_only_on_the_predictor_it_started_with(
   out = run_psm(*train, *resume, cwd=tmp_path, ok=False)
   assert out.returncode == 1, out.stderr[-2000:]
   assert (
-    f"was trained on predictor {BUNDLED_PREDICTOR} (sha256 {sha[:12]}), "
-    f"this run loads {LAFAN1_PREDICTOR}"
+    f"was trained on predictor {BUNDLED_PREDICTOR} (sha256 {sha[:12]}, "
+    f"packaged as {bundled_predictor_path()}), this run loads {LAFAN1_PREDICTOR}"
   ) in out.stderr
   assert not (tmp_path / "logs").exists()
   state = torch.load(ckpt, map_location="cpu", weights_only=False)

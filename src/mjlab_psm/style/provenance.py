@@ -47,8 +47,16 @@ def check_resumed_predictor(
   if saved["sha256"] != record["sha256"]:
     raise ValueError(
       f"{checkpoint} was trained on predictor {saved['file']} (sha256 "
-      f"{saved['sha256'][:12]}), this run loads {record['file']} "
-      f"({record['sha256'][:12]}): a run continues on the predictor it "
-      "started with, so name that file with --predictor (mjlab train: "
-      "--env.commands.psm.predictor-path)"
+      f"{saved['sha256'][:12]}{packaged_copy(saved)}), this run loads "
+      f"{record['file']} ({record['sha256'][:12]}): a run continues on the "
+      "predictor it started with, so name that file with --predictor "
+      "(mjlab train: --env.commands.psm.predictor-path)"
     )
+
+
+def packaged_copy(saved: dict[str, str]) -> str:
+  """', packaged as PATH' where the package ships the recorded predictor."""
+  path = bundled_predictor_path(saved["file"])
+  if path.is_file() and predictor_record(str(path))["sha256"] == saved["sha256"]:
+    return f", packaged as {path}"
+  return ""
