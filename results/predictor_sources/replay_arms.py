@@ -6,8 +6,10 @@ is replayed kinematically in G1-Velocity-PSM (one env, Warp's CPU backend),
 its own twist as the command, twice: with the clip's arms, and with the upper
 body frozen at the robot's default pose; the legs and the forecast are the
 same in both (the predictor reads no arm). Per segment the mean `style_upper_body`
-value (r_up, weight 1), and per joint the mean (q - target)^2 / sigma^2 that
-r_up = exp(-mean over joints) is made of.
+value (r_up, weight 1), per joint the mean (q - target)^2 / sigma^2 that
+r_up = exp(-mean over joints) is made of, and kernels over trailing 1 s
+windows that r_up could use instead (`window_kernels`): which of them pays
+a human's arm swing more than none.
 
   python results/predictor_sources/replay_arms.py ../shared/data/lafan1_g1_walk \
     --clip-names walk1_subject2 walk3_subject2 [--predictor FILE] [--json OUT]
@@ -34,11 +36,33 @@ from mjlab_psm.style.kernels import joint_sigmas
 
 TASK = "G1-Velocity-PSM"
 MODES = ("clip", "frozen")
+AMPLITUDE_SIGMA = 0.1
+"""Kernel width (rad) of the swing-amplitude difference in `window_kernels`."""
+KERNELS = ("swing", "posture", "amplitude")
 
 
-def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray]:
-  """Mean r_up over the segment's valid steps, and per joint the mean
-  (q - target)^2 / sigma^2."""
+def window_kernels(q: torch.Tensor, target: torch.Tensor, sigma: torch.Tensor) -> dict:
+  """Mean over trailing 1 s windows of kernels r_up could use instead
+  (exp of minus the joints' mean squared, sigma-scaled difference): of the
+  latest angle minus the window mean (`swing`), of the window means
+  (`posture`), and of the window std (`amplitude`, sigma AMPLITUDE_SIGMA)."""
+  w = round(CONTROL_FPS)
+  qw, tw = q.unfold(0, w, 1), target.unfold(0, w, 1)  # (T - w + 1, J, w)
+
+  def kernel(diff: torch.Tensor, scale) -> float:
+    return float(torch.exp(-((diff / scale) ** 2).mean(-1)).mean())
+
+  swing = (qw[..., -1] - qw.mean(-1)) - (tw[..., -1] - tw.mean(-1))
+  return {
+    "swing": kernel(swing, sigma),
+    "posture": kernel(qw.mean(-1) - tw.mean(-1), sigma),
+    "amplitude": kernel(qw.std(-1) - tw.std(-1), AMPLITUDE_SIGMA),
+  }
+
+
+def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray, dict]:
+  """Mean r_up over the segment's valid steps, per joint the mean
+  (q - target)^2 / sigma^2, and the `window_kernels`."""
   state = env.command_manager.get_term("psm")
   term = env.reward_manager.get_term_cfg("style_upper_body")
   command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
@@ -48,7 +72,7 @@ def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray]:
   default = state.robot.data.default_joint_pos[0, state.reads.joint_ids]
   rep, twist = ClipReplay(env, seg, G1), command_twist(seg)
   state.reset(torch.arange(1))
-  rewards, errors = [], []
+  rewards, qs, targets = [], [], []
   for t in range(seg.num_frames):
     q = rep.joint_pos[t].clone()
     if frozen:
@@ -56,10 +80,13 @@ def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray]:
     rep.write(t, joint_pos=q)
     if state.buffers.forecast_valid[0]:
       rewards.append(term.func(env, **term.params)[0].item())
-      errors.append(((q[upper] - state.command[0, : len(upper)]) / sigma) ** 2)
+      qs.append(q[upper].clone())
+      targets.append(state.command[0, : len(upper)].clone())
     command[:] = twist[t]
     state.compute(dt=env.step_dt)
-  return float(np.mean(rewards)), torch.stack(errors).mean(0).numpy()
+  q, target = torch.stack(qs), torch.stack(targets)
+  errors = (((q - target) / sigma) ** 2).mean(0).numpy()
+  return float(np.mean(rewards)), errors, window_kernels(q, target, sigma)
 
 
 def main() -> None:
@@ -89,7 +116,7 @@ def main() -> None:
         seg = seg.segment(0, min(seg.num_frames, round(10 * CONTROL_FPS)))
         row = {"clip": clip.name, "segment": k, "frames": seg.num_frames}
         for mode in MODES:
-          row[mode], e = replay(env, seg, frozen=mode == "frozen")
+          row[mode], e, row[f"{mode}_kernels"] = replay(env, seg, mode == "frozen")
           errors[mode].append(e)
         segments.append(row)
         print(
@@ -102,6 +129,17 @@ def main() -> None:
     "segments": segments,
     "mean": {m: float(np.mean([s[m] for s in segments])) for m in MODES},
     "clip_wins": int(sum(s["clip"] > s["frozen"] for s in segments)),
+    "kernels": {
+      k: {
+        "mean": {
+          m: float(np.mean([s[f"{m}_kernels"][k] for s in segments])) for m in MODES
+        },
+        "clip_wins": int(
+          sum(s["clip_kernels"][k] > s["frozen_kernels"][k] for s in segments)
+        ),
+      }
+      for k in KERNELS
+    },
     "joint_error": {
       m: dict(zip(names, np.mean(errors[m], 0).round(3).tolist(), strict=True))
       for m in MODES
@@ -111,6 +149,11 @@ def main() -> None:
     f"{result['predictor']}: mean r_up clip {result['mean']['clip']:.3f}, frozen "
     f"{result['mean']['frozen']:.3f}; the clip wins {result['clip_wins']} of {len(segments)}"
   )
+  for k, v in result["kernels"].items():
+    print(
+      f"  1 s {k} kernel: clip {v['mean']['clip']:.3f}, frozen "
+      f"{v['mean']['frozen']:.3f}; the clip wins {v['clip_wins']}"
+    )
   for j in names:
     e = [result["joint_error"][m][j] for m in MODES]
     print(f"  {j:28s} (q - target)^2 / sigma^2: clip {e[0]:.2f}, frozen {e[1]:.2f}")
