@@ -8,8 +8,9 @@ body frozen at the robot's default pose; the legs and the forecast are the
 same in both (the predictor reads no arm). Per segment the mean `style_upper_body`
 value (r_up, weight 1), per joint the mean (q - target)^2 / sigma^2 that
 r_up = exp(-mean over joints) is made of, and kernels over trailing 1 s
-windows that r_up could use instead (`window_kernels`): which of them pays
-a human's arm swing more than none.
+windows that r_up could use instead (`window_kernels`), the task's
+`style_arm_swing` term, and per joint the 1 s swing (std) of the clip and of
+the forecast: which pays a human's arm swing more than none.
 
   python results/predictor_sources/replay_arms.py ../shared/data/lafan1_g1_walk \
     --clip-names walk1_subject2 walk3_subject2 [--predictor FILE] [--json OUT]
@@ -38,7 +39,8 @@ TASK = "G1-Velocity-PSM"
 MODES = ("clip", "frozen")
 AMPLITUDE_SIGMA = 0.1
 """Kernel width (rad) of the swing-amplitude difference in `window_kernels`."""
-KERNELS = ("swing", "posture", "amplitude")
+KERNELS = ("swing", "posture", "amplitude", "style_arm_swing")
+"""`window_kernels`, then the task's `style_arm_swing` term."""
 
 
 def window_kernels(q: torch.Tensor, target: torch.Tensor, sigma: torch.Tensor) -> dict:
@@ -60,11 +62,23 @@ def window_kernels(q: torch.Tensor, target: torch.Tensor, sigma: torch.Tensor) -
   }
 
 
-def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray, dict]:
+def swing_stds(q: torch.Tensor, target: torch.Tensor) -> dict[str, np.ndarray]:
+  """Per joint the mean std over trailing 1 s windows of the angles and of
+  the targets: how much each swings."""
+  w = round(CONTROL_FPS)
+  return {
+    "angle": q.unfold(0, w, 1).std(-1).mean(0).numpy(),
+    "target": target.unfold(0, w, 1).std(-1).mean(0).numpy(),
+  }
+
+
+def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray, dict, dict]:
   """Mean r_up over the segment's valid steps, per joint the mean
-  (q - target)^2 / sigma^2, and the `window_kernels`."""
+  (q - target)^2 / sigma^2, the `window_kernels` and `style_arm_swing`'s
+  mean over its full windows, and the `swing_stds`."""
   state = env.command_manager.get_term("psm")
   term = env.reward_manager.get_term_cfg("style_upper_body")
+  arm_swing = env.reward_manager.get_term_cfg("style_arm_swing")
   command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
   upper = list(state.layout.upper_body_joint_ids)
   names = list(state.layout.target_names[: len(upper)])
@@ -72,7 +86,8 @@ def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray, dict]:
   default = state.robot.data.default_joint_pos[0, state.reads.joint_ids]
   rep, twist = ClipReplay(env, seg, G1), command_twist(seg)
   state.reset(torch.arange(1))
-  rewards, qs, targets = [], [], []
+  arm_swing.func.reset()
+  rewards, swings, qs, targets = [], [], [], []
   for t in range(seg.num_frames):
     q = rep.joint_pos[t].clone()
     if frozen:
@@ -80,13 +95,19 @@ def replay(env, seg, frozen: bool) -> tuple[float, np.ndarray, dict]:
     rep.write(t, joint_pos=q)
     if state.buffers.forecast_valid[0]:
       rewards.append(term.func(env, **term.params)[0].item())
+      swing = arm_swing.func(env, **arm_swing.params)[0].item()
+      if arm_swing.func.filled[0] >= arm_swing.func.window:
+        swings.append(swing)
       qs.append(q[upper].clone())
       targets.append(state.command[0, : len(upper)].clone())
     command[:] = twist[t]
     state.compute(dt=env.step_dt)
   q, target = torch.stack(qs), torch.stack(targets)
   errors = (((q - target) / sigma) ** 2).mean(0).numpy()
-  return float(np.mean(rewards)), errors, window_kernels(q, target, sigma)
+  kernels = window_kernels(q, target, sigma) | {
+    "style_arm_swing": float(np.mean(swings))
+  }
+  return float(np.mean(rewards)), errors, kernels, swing_stds(q, target)
 
 
 def main() -> None:
@@ -107,7 +128,7 @@ def main() -> None:
   env.reset()
   state = env.command_manager.get_term("psm")
   names = list(state.layout.target_names[: len(state.layout.upper_body_joint_ids)])
-  segments, errors = [], {m: [] for m in MODES}
+  segments, errors, stds = [], {m: [] for m in MODES}, []
   try:
     for clip in load_clips(args.clips, names=tuple(args.clip_names)):
       for k, seg in enumerate(walking_segments(clip, WalkingFilterCfg())):
@@ -116,8 +137,10 @@ def main() -> None:
         seg = seg.segment(0, min(seg.num_frames, round(10 * CONTROL_FPS)))
         row = {"clip": clip.name, "segment": k, "frames": seg.num_frames}
         for mode in MODES:
-          row[mode], e, row[f"{mode}_kernels"] = replay(env, seg, mode == "frozen")
+          row[mode], e, row[f"{mode}_kernels"], std = replay(env, seg, mode == "frozen")
           errors[mode].append(e)
+          if mode == "clip":
+            stds.append(std)
         segments.append(row)
         print(
           f"{clip.name} segment {k}: r_up clip {row['clip']:.3f}, frozen {row['frozen']:.3f}"
@@ -144,6 +167,12 @@ def main() -> None:
       m: dict(zip(names, np.mean(errors[m], 0).round(3).tolist(), strict=True))
       for m in MODES
     },
+    "swing_std": {
+      k: dict(
+        zip(names, np.mean([s[k] for s in stds], 0).round(4).tolist(), strict=True)
+      )
+      for k in ("angle", "target")
+    },
   }
   print(
     f"{result['predictor']}: mean r_up clip {result['mean']['clip']:.3f}, frozen "
@@ -157,6 +186,9 @@ def main() -> None:
   for j in names:
     e = [result["joint_error"][m][j] for m in MODES]
     print(f"  {j:28s} (q - target)^2 / sigma^2: clip {e[0]:.2f}, frozen {e[1]:.2f}")
+  for j in names:
+    a, t = (result["swing_std"][k][j] for k in ("angle", "target"))
+    print(f"  {j:28s} 1 s swing std: clip {a:.3f}, forecast {t:.3f}")
   if args.json is not None:
     args.json.write_text(json.dumps(result, indent=1))
     print(f"wrote {args.json}")

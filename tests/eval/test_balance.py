@@ -26,10 +26,13 @@ def test_replay_pays_the_clip_its_steps(windows):
   """One env per window: the clip's own steps earn the step rewards, its
   arms the upper-body style, and an action term has no value on a replay."""
   schedules, clips = windows
-  rates = replay_rates("G1-Velocity-PSM", schedules, clips)
+  rates = replay_rates(
+    "G1-Velocity-PSM", schedules, clips, reward_weights={"style_arm_swing": 1.0}
+  )
   assert rates.rates.shape == (2, len(rates.terms))
   by_term = dict(zip(rates.terms, rates.rates.mean(0), strict=True))
   assert by_term["style_upper_body"] > 0.3
+  assert by_term["style_arm_swing"] > 0.2  # weighted on request
   assert by_term["style_stride"] > 0.3 and by_term["style_step_period"] > 0.3
   assert all(by_term[t] == 0 for t in ACTION_TERMS if t in by_term)
   assert not rates.fell.any()
@@ -43,6 +46,7 @@ def test_replay_pays_the_clip_its_steps(windows):
   upper = rates.terms.index("style_upper_body")
   assert lafan1.terms == rates.terms
   assert abs(lafan1.rates[:, upper] - rates.rates[:, upper]).max() > 1e-3
+  assert (lafan1.rates[:, rates.terms.index("style_arm_swing")] == 0).all()  # off
 
 
 def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
@@ -97,6 +101,7 @@ def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(
     (("--kinds", "sideways"), "--kinds"),
     (("--policy", "missing.pt"), "no such file"),
     (("--predictor", "missing.pt"), "no such file"),
+    (("--reward-weight", "style_arm_swig", "1.0"), "no reward term"),
     (
       ("--task", "G1-Velocity-Vanilla", "--predictor", str(bundled_predictor_path())),
       "has no PSM style terms",

@@ -109,7 +109,9 @@ def test_kinematic_replay_pays_arms_that_follow_the_forecast_most(
   """Replaying a held-out clip's legs and twist, arms that follow the forecast
   (the target r_up reads at that step) score r_up = 1, above the clip's own
   arms and above arms frozen at the default pose: the reward's target is the
-  forecast, joint for joint and step for step.
+  forecast, joint for joint and step for step. The arm-swing term, whose
+  target is the clips' swing at the commanded speed, pays the subject's own
+  shoulders more than frozen ones (r_up does not: results/predictor_sources).
 
   The twist command is the clip's own (its yaw-frame root twist smoothed over
   a gait cycle, as the predictor's training commands are), held constant at
@@ -123,15 +125,17 @@ def test_kinematic_replay_pays_arms_that_follow_the_forecast_most(
   env = make_env("G1-Velocity-PSM", num_envs=1, play=True)
   state = env.command_manager.get_term("psm")
   term = env.reward_manager.get_term_cfg("style_upper_body")
+  swing = env.reward_manager.get_term_cfg("style_arm_swing")
   rep = ClipReplay(env, seg, G1)
   twist = command_twist(seg)
   command = env.command_manager.get_term(state.cfg.twist_command_name).vel_command_b
   upper = list(state.layout.upper_body_joint_ids)
   default = state.robot.data.default_joint_pos[0, state.reads.joint_ids]
-  means = {}
+  means, swings = {}, {}
   for mode in ("forecast", "mocap", "frozen"):
     state.reset(torch.arange(1))
-    rewards = []
+    swing.func.reset()
+    rewards, amplitudes = [], []
     for t in range(seg.num_frames):
       q = rep.joint_pos[t].clone()
       if mode == "frozen":
@@ -141,14 +145,21 @@ def test_kinematic_replay_pays_arms_that_follow_the_forecast_most(
       rep.write(t, joint_pos=q)
       if state.buffers.forecast_valid[0]:
         rewards.append(term.func(env, **term.params)[0].item())
+        amplitude = swing.func(env, **swing.params)[0].item()
+        if swing.func.filled[0] >= swing.func.window:
+          amplitudes.append(amplitude)
       command[:] = twist[t]
       state.compute(dt=env.step_dt)
     means[mode] = sum(rewards) / len(rewards)
-  print(
-    "kinematic replay mean r_up: " + ", ".join(f"{k} {v:.3f}" for k, v in means.items())
-  )
+    swings[mode] = sum(amplitudes) / len(amplitudes)
+  for name, values in (("r_up", means), ("arm swing", swings)):
+    print(
+      f"kinematic replay mean {name}: "
+      + ", ".join(f"{k} {v:.3f}" for k, v in values.items())
+    )
   assert means["forecast"] == pytest.approx(1.0, abs=1e-4)
   assert means["forecast"] > max(means["mocap"], means["frozen"]) + 0.2
+  assert swings["mocap"] > swings["frozen"] + 0.2
 
 
 def test_curriculum_locomotion_first_then_style(make_env):
@@ -250,3 +261,68 @@ def test_a_zero_upper_body_width_is_refused(make_env):
 
   with pytest.raises(ValueError, match="sigma must be positive"):
     make_env("G1-Velocity-PSM", edit=zero_wrist_sigma)
+
+
+def test_arm_swing_waits_for_a_full_window_and_forgets_at_reset(env):
+  """style_arm_swing is 0 until a second of steps is in its window (an env
+  that falls starts again) and for a command too slow to swing at, then in
+  (0, 1]; a reset empties one env's window, not the others'."""
+  swing = env.reward_manager.get_term_cfg("style_arm_swing")
+  assert swing.weight == 0.0  # off by default
+  command = env.command_manager.get_term("twist").vel_command_b
+  env.reset()
+  swing.func.reset()
+  calls = torch.zeros(env.num_envs, dtype=torch.long)
+  for step in range(1, swing.func.window + 5):
+    _, _, terminated, truncated, _ = _zero_step(env)
+    command[:] = torch.tensor([0.5, 0.0, 0.0])
+    calls = torch.where(terminated | truncated, 1, calls + 1)
+    r = swing.func(env, **swing.params)
+    full = calls >= swing.func.window
+    assert torch.all(r[~full] == 0), f"arm swing before a full window, step {step}"
+    assert torch.all((r[full] > 0) & (r[full] <= 1)), f"step {step}"
+  assert full.any()
+  kept = int(full.nonzero()[0, 0])
+  swing.func.reset(torch.tensor([kept]))
+  command[:] = torch.tensor([0.5, 0.0, 0.0])
+  r = swing.func(env, **swing.params)
+  assert r[kept] == 0 and (r[full] > 0).sum() == full.sum() - 1
+  command[:] = 0.0  # standing: no swing asked for
+  assert torch.all(swing.func(env, **swing.params) == 0)
+
+
+def test_human_swing_grows_with_speed_and_stops_at_the_fit_range():
+  from mjlab_psm.style.rewards import HumanSwing
+
+  swing = HumanSwing()
+  at = swing.target(torch.tensor([0.3, 0.9, 1.2, 2.0]))
+  assert at[0] < at[1] < at[2] and at[2] == at[3]
+  assert 0.05 < at[0] and at[2] < 0.3  # rad of std: a human arm's swing
+
+
+def test_arm_swing_is_off_by_default_and_ramps_with_the_upper_body():
+  """The curriculum scales style_arm_swing with lambda_upper, so a weight set
+  for training (`--reward-weight style_arm_swing 1.0`) comes in with r_up."""
+  from mjlab_psm.style.config import PsmStyleCfg
+
+  cfg = load_env_cfg("G1-Velocity-PSM")
+  assert cfg.rewards["style_arm_swing"].weight == PsmStyleCfg().arm_swing_weight == 0
+  assert "style_arm_swing" in cfg.curriculum["style"].params["upper_terms"]
+
+
+@pytest.mark.parametrize(
+  ("param", "value", "message"),
+  [("sigma", 0.0, "sigma must be > 0"), ("swing", 0.02, "under two steps")],
+)
+def test_a_bad_arm_swing_kernel_is_refused(make_env, param, value, message):
+  from dataclasses import replace
+
+  def edit(cfg):
+    params = cfg.rewards["style_arm_swing"].params
+    if param == "swing":
+      params["swing"] = replace(params["swing"], window_s=value)
+    else:
+      params[param] = value
+
+  with pytest.raises(ValueError, match=message):
+    make_env("G1-Velocity-PSM", edit=edit)

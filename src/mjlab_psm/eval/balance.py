@@ -19,7 +19,7 @@ starts.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -71,13 +71,22 @@ def replay_rates(
   preroll_s: float = 1.0,
   robot: RobotSpec = G1,
   predictor: Path | None = None,
+  reward_weights: Mapping[str, float] | None = None,
 ) -> TermRates:
   """Every reward term's rate on the clips' own motion, one env per window.
 
   `clips` maps a schedule's `clip` to that clip at the control rate (the
   frames its `start_frame` counts)."""
   names = sorted({s.clip for s in schedules})
-  env = EvalEnv(task, len(schedules), device, 0, robot, predictor=predictor)
+  env = EvalEnv(
+    task,
+    len(schedules),
+    device,
+    0,
+    robot,
+    predictor=predictor,
+    reward_weights=reward_weights,
+  )
   try:
     mj = env.env
     mj.reset()
@@ -120,11 +129,19 @@ def policy_rates(
   device: str = "cpu",
   protocol: ProtocolCfg | None = None,
   predictor: Path | None = None,
+  reward_weights: Mapping[str, float] | None = None,
 ) -> TermRates:
   """Every reward term's rate on a policy's nominal trials of the windows, in
   its task (`spec.task`)."""
   cfg = replace(protocol or ProtocolCfg(), seeds=1, envelope="none")
-  env = EvalEnv(spec.task, len(schedules), device, 0, predictor=predictor)
+  env = EvalEnv(
+    spec.task,
+    len(schedules),
+    device,
+    0,
+    predictor=predictor,
+    reward_weights=reward_weights,
+  )
   try:
     trials = [t for t in plan(schedules, cfg, env.limits) if t.group == "nominal"]
     policy = load_policy(spec, env)
@@ -197,10 +214,13 @@ def balance(
   policy: PolicySpec | None = None,
   device: str = "cpu",
   predictor: Path | None = None,
+  reward_weights: Mapping[str, float] | None = None,
 ) -> dict:
   """The reward balance as a JSON-able dict (module doc): per window, and
   pooled over every window, each kind of window and each clip. The policy
-  (of `task`) runs first, so that a file of another task stops it at once."""
+  (of `task`) runs first, so that a file of another task stops it at once.
+  `reward_weights` sets terms' full-strength weights by name, so that a
+  reward can be priced before it is trained."""
   check_velocity_task(task)
   if policy is not None and policy.task != task:
     raise EvalError(f"policy of task {policy.task!r} given to price {task!r}")
@@ -208,8 +228,12 @@ def balance(
     raise EvalError("reward balance: no clip windows to replay")
   run = None
   if policy is not None:
-    run = policy_rates(policy, schedules, device, predictor=predictor)
-  replay = replay_rates(task, schedules, clips, device, predictor=predictor)
+    run = policy_rates(
+      policy, schedules, device, predictor=predictor, reward_weights=reward_weights
+    )
+  replay = replay_rates(
+    task, schedules, clips, device, predictor=predictor, reward_weights=reward_weights
+  )
   groups = {"all": np.ones(len(schedules), dtype=bool)}
   for kind in KINDS:
     groups[kind] = np.array([s.kind == kind for s in schedules])
@@ -219,6 +243,7 @@ def balance(
     "task": task,
     "policy": None if policy is None else str(policy.path),
     "predictor": None if predictor is None else str(predictor),
+    "reward_weights": dict(reward_weights or {}),
     "excluded_terms": [t for t in replay.terms if t in ACTION_TERMS],
     "windows": [
       {

@@ -18,7 +18,7 @@ Changes to `load_env_cfg(task, play=True)`:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +38,7 @@ from mjlab_psm.style.config import use_predictor
 from mjlab_psm.style.state import TWIST
 from mjlab_psm.tasks.tracking.clip import MOTION, use_clip
 from mjlab_psm.tasks.tracking.clip import tracks_clip as config_tracks_clip
+from mjlab_psm.tasks.weights import set_reward_weights
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,8 @@ class EvalEnv:
 
   `clip`: the clip file a tracking task plays (required there, refused for a
   velocity task). `predictor`: the predictor a PSM task's style terms run
-  instead of the bundled one.
+  instead of the bundled one. `reward_weights`: full-strength weights of
+  reward terms by name (`tasks.weights`).
   """
 
   def __init__(
@@ -133,10 +135,12 @@ class EvalEnv:
     robot: RobotSpec = G1,
     clip: Path | None = None,
     predictor: Path | None = None,
+    reward_weights: Mapping[str, float] | None = None,
   ):
     cfg, self.limits = eval_env_cfg(task, num_envs, seed, clip)
     if predictor is not None:
       use_predictor(cfg, task, predictor)
+    set_reward_weights(cfg, task, reward_weights or {})
     self.task = task
     self.agent_cfg = load_rl_cfg(task)
     self.env = ManagerBasedRlEnv(cfg=cfg, device=device)

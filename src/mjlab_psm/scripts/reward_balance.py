@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -42,6 +42,10 @@ class RewardBalance:
   """At most this many windows per clip; default: all."""
   predictor: Path | None = None
   """PSM tasks only: the predictor the style terms run; default: the bundled one (price a policy with the predictor it was trained on)."""
+  reward_weight: Annotated[dict[str, float], EMPTY_BY_DEFAULT] = field(
+    default_factory=dict
+  )
+  """Full-strength weights of reward terms by name, as `train --reward-weight` takes them (e.g. `style_arm_swing 1.0`): price a reward before training it."""
   device: Literal["cpu", "cuda"] = "cpu"
   """'cpu' or 'cuda' (GPU 0)."""
   out: Path | None = None
@@ -70,6 +74,14 @@ def run(args: RewardBalance) -> None:
   from mjlab_psm.eval.policies import PolicySpec
 
   check_velocity_task(args.task)
+  if args.reward_weight:  # names checked before the slow work
+    from mjlab.tasks.registry import load_env_cfg
+
+    from mjlab_psm.tasks.weights import set_reward_weights
+
+    set_reward_weights(
+      load_env_cfg(args.task, play=True), args.task, args.reward_weight
+    )
   policy = None
   if args.policy is not None:  # the task and file checked before the slow work
     policy = PolicySpec.parse(f"policy={args.task}:{args.policy}")
@@ -81,7 +93,9 @@ def run(args: RewardBalance) -> None:
     args.kinds,
     args.clearance if args.cleared else None,
   )
-  result = balance(args.task, schedules, clips, policy, device, args.predictor)
+  result = balance(
+    args.task, schedules, clips, policy, device, args.predictor, args.reward_weight
+  )
   result["clips"] = list(clips)
   result["cleared"] = args.clearance if args.cleared else None
   print(table(result))

@@ -79,6 +79,8 @@ def train_config(args: Train) -> TrainConfig:
   from mjlab.scripts.train import TrainConfig
   from mjlab.tasks.registry import list_tasks
 
+  from mjlab_psm.tasks.weights import set_reward_weights
+
   if args.task not in list_tasks():
     known = ", ".join(list_tasks())
     raise InputError(f"--task: unknown task {args.task!r}; known: {known}")
@@ -89,14 +91,7 @@ def train_config(args: Train) -> TrainConfig:
     cfg.agent.seed = args.seed  # mjlab seeds the env from it
   if args.save_interval is not None:
     cfg.agent.save_interval = args.save_interval
-  unknown = sorted(set(args.reward_weight) - set(cfg.env.rewards))
-  if unknown:
-    raise InputError(
-      f"--reward-weight: task {args.task!r} has no reward term {unknown}; "
-      f"known: {', '.join(cfg.env.rewards)}"
-    )
-  for name, weight in args.reward_weight.items():
-    cfg.env.rewards[name].weight = weight
+  set_reward_weights(cfg.env, args.task, args.reward_weight)
   if args.motion_file is not None:
     from mjlab_psm.tasks.tracking.clip import use_clip
 

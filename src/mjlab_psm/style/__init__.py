@@ -6,7 +6,8 @@
   through the pure step functions (`update.py`) and the frozen predictor
   (`predictor_io.py`), replayed from CUDA graphs on CUDA devices
   (`cuda_graph.py`), compiled on request;
-- `rewards.py`: the upper-body, gait and step rewards (kernels in `kernels.py`);
+- `rewards.py`: the upper-body, arm-swing (off by default), gait and step
+  rewards (kernels in `kernels.py`);
 - `curriculum.py`: locomotion first, style later;
 - `ghost.py`: the style target drawn beside the robot in `mjlab play`.
 """
@@ -19,18 +20,27 @@ import mjlab  # noqa: F401, I001
 from mjlab_psm.constants import bundled_predictor_path
 from mjlab_psm.style.config import STATE, PsmStyleCfg, add_psm_style
 from mjlab_psm.style.curriculum import style_curriculum
-from mjlab_psm.style.rewards import HumanSteps, style_gait, style_step, style_upper_body
+from mjlab_psm.style.rewards import (
+  HumanSteps,
+  HumanSwing,
+  style_arm_swing,
+  style_gait,
+  style_step,
+  style_upper_body,
+)
 from mjlab_psm.style.state import TWIST, StyleState, StyleStateCfg
 
 __all__ = [
   "STATE",
   "TWIST",
   "HumanSteps",
+  "HumanSwing",
   "PsmStyleCfg",
   "StyleState",
   "StyleStateCfg",
   "add_psm_style",
   "bundled_predictor_path",
+  "style_arm_swing",
   "style_curriculum",
   "style_gait",
   "style_step",

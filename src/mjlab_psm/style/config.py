@@ -26,7 +26,14 @@ from mjlab_psm.features.layout import FeatureLayout
 from mjlab_psm.robots import ROBOTS
 from mjlab_psm.style.curriculum import style_curriculum
 from mjlab_psm.style.predictor_io import load_style_predictor
-from mjlab_psm.style.rewards import HumanSteps, style_gait, style_step, style_upper_body
+from mjlab_psm.style.rewards import (
+  HumanSteps,
+  HumanSwing,
+  style_arm_swing,
+  style_gait,
+  style_step,
+  style_upper_body,
+)
 from mjlab_psm.style.state import TWIST, StyleStateCfg
 
 STATE = "psm"
@@ -50,6 +57,14 @@ class PsmStyleCfg:
     }
   )
   """Per-joint kernel widths (rad) of r_up."""
+  arm_swing_weight: float = 0.0
+  """Weight of `style_arm_swing`: the shoulders' swing, at least the clips' at
+  the commanded speed. 0 (off) by default; e.g. `--reward-weight style_arm_swing
+  1.0` trains with it (ramped in with the upper-body style)."""
+  arm_swing_sigma: float = 0.05
+  """Kernel width (rad) of the swing's (std's) shortfall."""
+  human_swing: HumanSwing = field(default_factory=HumanSwing)
+  """The clips' shoulder swing by commanded speed."""
   gait_weight: float = 0.5
   """Weight of each of the 8 gait-descriptor rewards."""
   gait_sigma: dict[str, float] = field(
@@ -106,6 +121,15 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
     weight=style.upper_weight,
     params={"command_name": STATE, "sigma": dict(style.upper_sigma)},
   )
+  cfg.rewards["style_arm_swing"] = RewardTermCfg(
+    func=style_arm_swing,
+    weight=style.arm_swing_weight,
+    params={
+      "command_name": STATE,
+      "sigma": style.arm_swing_sigma,
+      "swing": style.human_swing,
+    },
+  )
   gait_terms = []
   for name in GAIT_NAMES:
     term = f"style_{name}"
@@ -142,7 +166,7 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
   cfg.curriculum["style"] = CurriculumTermCfg(
     func=style_curriculum,
     params={
-      "upper_terms": ("style_upper_body",),
+      "upper_terms": ("style_upper_body", "style_arm_swing"),
       "gait_terms": tuple(gait_terms),
       "upper_shaping_terms": style.upper_shaping_terms,
       "gait_shaping_terms": style.gait_shaping_terms,

@@ -85,6 +85,85 @@ class style_upper_body:
     state.match.nonfinite_rewards += nan
 
 
+@dataclass(frozen=True)
+class HumanSwing:
+  """The clips' shoulder swing as a function of commanded speed v (m/s): the
+  std of each shoulder's pitch over the trailing `window_s`, a line through
+  its median per 0.1 m/s over 0.2-1.2 m/s of the training clips (held-out
+  subject left out), as `results/arm_swing_targets.py` fits it."""
+
+  amplitude_at_rest: float = 0.042
+  amplitude_per_speed: float = 0.130
+  """Std (rad) = amplitude_at_rest + amplitude_per_speed * v."""
+  speed_range: tuple[float, float] = (0.2, 1.2)
+  """Commands slower than this carry no swing target (reward 0); faster ones
+  take the fit's value at the top of the range."""
+  window_s: float = 1.0
+  """The trailing window (s) the std is taken over."""
+  joints: tuple[str, ...] = ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint")
+  """The swinging joints, each asked for the same std (mirror symmetry)."""
+
+  def target(self, speed: torch.Tensor) -> torch.Tensor:
+    """The std (rad) the clips swing each joint with at `speed`."""
+    v = speed.clamp(max=self.speed_range[1])
+    return self.amplitude_at_rest + self.amplitude_per_speed * v
+
+
+class style_arm_swing:
+  """exp(-(1/J) sum_j max(s*(v) - std q_j, 0)^2 / sigma^2) over the shoulders'
+  pitch, the stds over the trailing `swing.window_s`: at least the training
+  clips' swing s*(v) at the commanded speed v (`HumanSwing`). One-sided
+  because subjects swing more than the fit as often as not (the held-out
+  one does); r_up still asks for the forecast's pose and phase.
+
+  Like the step rewards, the target follows the command, not the forecast:
+  the forecast's swing follows the robot's legs, and a forecast-referenced
+  swing pays a trained policy's small swing more than the clips' own
+  (results/predictor_sources/README.md, "A reward for the arm swing"). The
+  term keeps its own window of angles, so it counts only while called
+  (weight != 0: mjlab skips a term at weight 0); it is 0 until the window is
+  full after a reset and for commands slower than `swing.speed_range`.
+  """
+
+  def __init__(self, cfg: RewardTermCfg, env: ManagerBasedRlEnv):
+    state = env.command_manager.get_term(cfg.params["command_name"])
+    assert isinstance(state, StyleState), "command_name must name a StyleState term"
+    sigma, swing = cfg.params["sigma"], cfg.params["swing"]
+    if not sigma > 0:
+      raise ValueError(f"style_arm_swing: sigma must be > 0 (rad), got {sigma}")
+    self.window = round(swing.window_s * CONTROL_FPS)
+    if self.window < 2:
+      raise ValueError(f"style_arm_swing: window_s {swing.window_s} is under two steps")
+    ids = state.robot.find_joints(swing.joints, preserve_order=True)[0]
+    self.state, self.joint_ids = state, index_or_slice(list(ids), env.device)
+    self.twist = state.cfg.twist_command_name
+    self.angles = torch.zeros(env.num_envs, self.window, len(ids), device=env.device)
+    """(N, window, J) ring of the joints' angles."""
+    self.slot = 0
+    self.filled = torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
+    """Steps in the window since the env's reset (capped at its length)."""
+
+  def reset(self, env_ids: torch.Tensor | slice | None = None) -> None:
+    self.filled[slice(None) if env_ids is None else env_ids] = 0
+
+  def __call__(
+    self, env: ManagerBasedRlEnv, command_name: str, sigma: float, swing: HumanSwing
+  ) -> torch.Tensor:
+    del command_name  # read when the term was built
+    self.angles[:, self.slot] = self.state.robot.data.joint_pos[:, self.joint_ids]
+    self.slot = (self.slot + 1) % self.window
+    self.filled.add_(1).clamp_(max=self.window)
+    speed = torch.linalg.norm(
+      env.command_manager.get_command(self.twist)[:, :2], dim=-1
+    )
+    short = (swing.target(speed)[:, None] - self.angles.std(1)).clamp(min=0.0)
+    reward = torch.exp(-(short / sigma).square().mean(-1))
+    ok = (self.filled >= self.window) & (speed > swing.speed_range[0])
+    finite = torch.isfinite(reward)
+    self.state.match.nonfinite_rewards += (ok & ~finite).sum()
+    return torch.where(ok & finite, reward, 0.0)
+
+
 class style_gait:
   """r_gait,i = exp(-(b_i - bhat_i)^2 / sigma_i^2) for one gait descriptor.
 
