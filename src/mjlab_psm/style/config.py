@@ -60,7 +60,7 @@ class PsmStyleCfg:
   arm_swing_weight: float = 0.0
   """Weight of `style_arm_swing`: the shoulders' swing, at least the clips' at
   the commanded speed. 0 (off) by default; e.g. `--reward-weight style_arm_swing
-  1.0` trains with it (ramped in with the upper-body style)."""
+  0.5` trains with it (ramped in with the upper-body style; docs/reward.md)."""
   arm_swing_sigma: float = 0.05
   """Kernel width (rad) of the swing's (std's) shortfall."""
   human_swing: HumanSwing = field(default_factory=HumanSwing)
