@@ -10,7 +10,7 @@ response to heavier swinging aside). The factor that maximises 1.5 r_up + w
 r_swing is where the reward pulls the policy's swing.
 
   python results/swing_tradeoff.py ../shared/data/lafan1_g1_walk \
-    --policy results/policies/in_progress/psm_sources_850.pt [--json OUT]
+    --policy results/policies/in_progress/psm_sources_850.pt [--predictor FILE] [--json OUT]
 """
 
 from __future__ import annotations
@@ -38,7 +38,9 @@ WEIGHTS = (0.5, 1.0, 2.0)
 """Weights of `style_arm_swing` to price (r_up at its default 1.5)."""
 
 
-def record_trials(policy: Path, clips: Path) -> dict[str, torch.Tensor]:
+def record_trials(
+  policy: Path, clips: Path, predictor: Path | None
+) -> dict[str, torch.Tensor]:
   """(T, N, ...) upper body, r_up's target, forecast validity and commanded
   speed of every nominal trial, each step, warm-up and falls dropped (NaN)."""
   schedules = load_schedules(clips, HELD_OUT, NOMINAL.duration_s, None, False)
@@ -50,7 +52,7 @@ def record_trials(policy: Path, clips: Path) -> dict[str, torch.Tensor]:
   specs = [t.spec for t in trials]
   if len({s.steps for s in specs}) != 1:
     raise SystemExit("the trials differ in length: the batch order would not be theirs")
-  env = EvalEnv(TASK, len(trials), "cpu", 0)
+  env = EvalEnv(TASK, len(trials), "cpu", 0, predictor=predictor)
   state = env.env.command_manager.get_term(STATE)
   upper = state.reads.upper_joint_ids
   twist = env.env.command_manager.get_term(state.cfg.twist_command_name)
@@ -112,13 +114,19 @@ def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("clips", type=Path)
   ap.add_argument("--policy", type=Path, required=True)
+  ap.add_argument(
+    "--predictor",
+    type=Path,
+    default=None,
+    help="the policy's; default: the bundled one",
+  )
   ap.add_argument("--json", type=Path, default=None)
   args = ap.parse_args()
   from mjlab.tasks.registry import load_env_cfg
 
   cfg = load_env_cfg(TASK, play=True).rewards
   up, swing = cfg["style_upper_body"], cfg["style_arm_swing"]
-  rec = record_trials(args.policy, args.clips)
+  rec = record_trials(args.policy, args.clips, args.predictor)
   rows = {
     k: rewards(rec, k, up.params["sigma"], swing.params["swing"], swing.params["sigma"])
     for k in FACTORS

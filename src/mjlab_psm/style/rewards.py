@@ -1,9 +1,12 @@
-"""PSM's matching rewards: exponential kernels against the frozen predictor.
+"""PSM's matching rewards: exponential kernels against the frozen predictor,
+and against the clips' steps and arm swing at the commanded speed.
 
-All read the forecast from the `StyleState` command term, so they hold no
-state of their own and may sit at weight 0 (mjlab then skips them) without
-freezing anything. Until a forecast from a full 25-step history exists after a
-reset, and wherever a value is not finite, the reward is 0 (and counted).
+All but `style_arm_swing` read what they match from the `StyleState` command
+term, so they hold no state of their own and may sit at weight 0 (mjlab then
+skips them) without freezing anything; `style_arm_swing` keeps its own window,
+which only it reads. Until a forecast from a full 25-step history exists after
+a reset, and wherever a value is not finite, the forecast's rewards are 0 (and
+counted).
 """
 
 from __future__ import annotations
