@@ -7,9 +7,11 @@ pitch over the trailing second (the window `style_arm_swing` takes online)
 and the commanded planar speed (`command_twist`, the command the predictor is
 trained on). The two sides' mean (the target is mirror-symmetric), its median
 per 0.1 m/s, is fitted by a line over 0.2-1.2 m/s; the held-out clips are
-printed beside the fit.
+printed beside the fit, and `--plot` draws both with the fit and the
+defaults of `HumanSwing`.
 
-  python results/arm_swing_targets.py ../shared/data/lafan1_g1_walk
+  python results/arm_swing_targets.py ../shared/data/lafan1_g1_walk \
+    --plot results/predictor_sources/arm_swing_targets.png
 """
 
 from __future__ import annotations
@@ -59,6 +61,7 @@ def binned(f: np.ndarray, width: float = 0.1, least: int = 50) -> np.ndarray:
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("clips", type=Path)
+  ap.add_argument("--plot", type=Path, default=None)
   args = ap.parse_args()
   frames = swings(load_clips(args.clips, exclude=HELD_OUT))
   train = binned(frames)
@@ -71,9 +74,10 @@ def main() -> None:
     print(f"| {v:.2f} | {s:.3f} |")
   print(f"\namplitude = {line[1]:.3f} + {line[0]:.3f} v")
   print(f"defaults: {HumanSwing()}")
-  swing = HumanSwing()
+  swing, held_out = HumanSwing(), {}
   for name in HELD_OUT:
     f = swings(load_clips(args.clips, names=(name,)))
+    held_out[name] = binned(f)
     f = f[f[:, 0] > lo]
     target = swing.target(torch.as_tensor(f[:, 0]))
     print(
@@ -81,6 +85,32 @@ def main() -> None:
       f"{np.median(f[:, 1]):.3f}, right {np.median(f[:, 2]):.3f} (target "
       f"{target.median():.3f})"
     )
+  if args.plot is not None:
+    plot(args.plot, train, held_out, swing)
+
+
+def plot(out: Path, train: np.ndarray, held_out: dict, swing: HumanSwing) -> None:
+  """Bin medians of the training and held-out clips beside `swing`'s line."""
+  import matplotlib
+
+  matplotlib.use("Agg")
+  import matplotlib.pyplot as plt
+
+  fig, ax = plt.subplots(figsize=(6, 3.6))
+  ax.plot(train[:, 0], train[:, 1], "o", color="0.3", label="training subjects")
+  for (name, b), marker in zip(held_out.items(), "s^", strict=False):
+    ax.plot(b[:, 0], b[:, 1], marker, label=f"{name} (held out)")
+  v = np.linspace(swing.speed_range[0], train[-1, 0], 80)  # flat past the range
+  ax.plot(v, swing.target(torch.as_tensor(v)).numpy(), "k-", label="HumanSwing target")
+  ax.set_xlabel("commanded planar speed (m/s)")
+  ax.set_ylabel("shoulder-pitch std over 1 s (rad)")
+  ax.set_title("the clips' arm swing by speed (median per 0.1 m/s)", fontsize=10)
+  ax.grid(alpha=0.3)
+  ax.legend(fontsize=8)
+  fig.tight_layout()
+  fig.savefig(out, dpi=120)
+  plt.close(fig)
+  print(f"wrote {out}")
 
 
 if __name__ == "__main__":
