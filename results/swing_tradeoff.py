@@ -103,9 +103,7 @@ def rewards(rec: dict, k: float, sigma: dict, swing: HumanSwing, swing_sigma: fl
   r_up = pose_kernel(q, rec["target"], torch.tensor(joint_sigmas(sigma, names)))
   w = round(swing.window_s * CONTROL_FPS)
   std = q[:, :, joints].unfold(0, w, 1).std(-1)  # (T - w + 1, N, J)
-  short = (swing.target(rec["speed"][w - 1 :])[..., None] - std).clamp(min=0.0)
-  r_swing = torch.exp(-(short / swing_sigma).square().mean(-1))
-  r_swing = torch.where(rec["speed"][w - 1 :] > swing.speed_range[0], r_swing, 0.0)
+  r_swing = swing.reward(std, rec["speed"][w - 1 :], swing_sigma)
   keep = rec["keep"]
   return float(r_up[keep].mean()), float(r_swing[keep[w - 1 :]].mean())
 

@@ -111,6 +111,21 @@ class HumanSwing:
     v = speed.clamp(max=self.speed_range[1])
     return self.amplitude_at_rest + self.amplitude_per_speed * v
 
+  def reward(
+    self, std: torch.Tensor, speed: torch.Tensor, sigma: float
+  ) -> torch.Tensor:
+    """exp(-mean_j max(target - std_j, 0)^2 / sigma^2) of the joints' window
+    stds (..., J) at commanded `speed` (...); 0 under the speed range."""
+    short = (self.target(speed)[..., None] - std).clamp(min=0.0)
+    reward = torch.exp(-(short / sigma).square().mean(-1))
+    return torch.where(speed > self.speed_range[0], reward, 0.0)
+
+
+def commanded_speed(env: ManagerBasedRlEnv, state: StyleState) -> torch.Tensor:
+  """(N,) planar speed of the velocity command the style state reads."""
+  cmd = env.command_manager.get_command(state.cfg.twist_command_name)
+  return torch.linalg.norm(cmd[:, :2], dim=-1)
+
 
 class style_arm_swing:
   """exp(-(1/J) sum_j max(s*(v) - std q_j, 0)^2 / sigma^2) over the shoulders'
@@ -139,7 +154,6 @@ class style_arm_swing:
       raise ValueError(f"style_arm_swing: window_s {swing.window_s} is under two steps")
     ids = state.robot.find_joints(swing.joints, preserve_order=True)[0]
     self.state, self.joint_ids = state, index_or_slice(list(ids), env.device)
-    self.twist = state.cfg.twist_command_name
     self.angles = torch.zeros(env.num_envs, self.window, len(ids), device=env.device)
     """(N, window, J) ring of the joints' angles."""
     self.slot = 0
@@ -156,12 +170,8 @@ class style_arm_swing:
     self.angles[:, self.slot] = self.state.robot.data.joint_pos[:, self.joint_ids]
     self.slot = (self.slot + 1) % self.window
     self.filled.add_(1).clamp_(max=self.window)
-    speed = torch.linalg.norm(
-      env.command_manager.get_command(self.twist)[:, :2], dim=-1
-    )
-    short = (swing.target(speed)[:, None] - self.angles.std(1)).clamp(min=0.0)
-    reward = torch.exp(-(short / sigma).square().mean(-1))
-    ok = (self.filled >= self.window) & (speed > swing.speed_range[0])
+    reward = swing.reward(self.angles.std(1), commanded_speed(env, self.state), sigma)
+    ok = self.filled >= self.window
     finite = torch.isfinite(reward)
     self.state.match.nonfinite_rewards += (ok & ~finite).sum()
     return torch.where(ok & finite, reward, 0.0)
@@ -244,8 +254,7 @@ def style_step(
   (one for a stride, two for a period) and once the latest is stale.
   """
   state: StyleState = env.command_manager.get_term(command_name)
-  cmd = env.command_manager.get_command(state.cfg.twist_command_name)
-  speed = torch.linalg.norm(cmd[:, :2], dim=-1)
+  speed = commanded_speed(env, state)
   stride, period = steps.targets(speed)
   held = state.buffers.step_state
   value, target = (
