@@ -13,7 +13,16 @@ the heading error that the steering part leaves after the window, per window
 kind and over all. The clips' own roots beside them give the human's sway: the
 clip against its unclamped command (the task's limits clamp the command that
 the policy follows, to 0.7 rad/s, and the held-out clips turn at up to 3.4),
-so only its sway compares with a policy's. Writes
+so only its sway compares with a policy's.
+
+It also prices steering in each yaw kernel, at the task's weight and std of
+mjlab's `track_angular_velocity` (its yaw part): the kernel's rate per second
+on the trajectory as it is, and with its steering made perfect and its sway
+kept (the rate's smoothed part replaced by the command), for the
+instantaneous rate (`track_angular_velocity`) and for the rate's mean over
+the trailing window of `track_turn_rate` (from the reset on, as the term
+keeps it). What perfect steering gains in each is what PPO can find by
+turning as commanded. Writes
 OUT_DIR/yaw_tracking.json (policies of an earlier run there kept, one of the
 same name replaced) and OUT_DIR/yaw_tracking.png (one window's yaw rates).
 """
@@ -29,6 +38,7 @@ import torch
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from mjlab.tasks.registry import load_env_cfg  # noqa: E402
 from nominal_trial import (  # noqa: E402
   earlier_results,
   nominal_rollouts,
@@ -44,6 +54,8 @@ from mjlab_psm.features.command import smooth_twist  # noqa: E402
 from mjlab_psm.features.offline import SMOOTH_WINDOW, root_twist  # noqa: E402
 
 PARTS = ("total", "steering", "sway")
+KERNELS = ("instant", "windowed")
+"""The yaw-rate kernels priced: mjlab's instantaneous one and `track_turn_rate`."""
 PLOTTED = "walk1_subject2"
 """The clip whose first window the figure shows."""
 
@@ -57,6 +69,37 @@ def split(rate: np.ndarray, command: np.ndarray) -> dict[str, float]:
   out = {k: float(np.sqrt(np.mean(v**2))) for k, v in parts.items()}
   out["heading_deg"] = float(np.degrees(abs(np.sum(rate - command)) / CONTROL_FPS))
   out["turn_gain"] = float(slow @ command / max(command @ command, 1e-9))
+  return out
+
+
+def yaw_kernel(task: str) -> tuple[float, float, int]:
+  """The task's yaw-rate kernel: weight and std of `track_angular_velocity`,
+  and `track_turn_rate`'s window (steps)."""
+  rewards = load_env_cfg(task).rewards
+  yaw, turn = rewards["track_angular_velocity"], rewards["track_turn_rate"]
+  return yaw.weight, yaw.params["std"], round(turn.params["window_s"] * CONTROL_FPS)
+
+
+def trailing_mean(x: np.ndarray, window: int) -> np.ndarray:
+  """Mean of x over the trailing `window` frames, over fewer from the start."""
+  total = np.concatenate([[0.0], np.cumsum(x)])
+  t = np.arange(1, len(x) + 1)
+  first = np.maximum(t - window, 0)
+  return (total[t] - total[first]) / (t - first)
+
+
+def steering_worth(
+  rate: np.ndarray, command: np.ndarray, kernel: tuple[float, float, int], warm: int
+) -> dict[str, float]:
+  """Each kernel's rate (/s) after `warm` frames, as flown and with perfect
+  steering (the rate's smoothed part replaced by the command, its sway kept)."""
+  weight, std, window = kernel
+  steered = command + rate - smoothed(rate)
+  out = {}
+  for name, r in (("", rate), ("_steered", steered)):
+    error = command - r
+    for kind, e in (("instant", error), ("windowed", trailing_mean(error, window))):
+      out[kind + name] = float(weight * np.mean(np.exp(-(e[warm:] ** 2) / std**2)))
   return out
 
 
@@ -77,7 +120,7 @@ def clip_rate(schedule: Schedule) -> np.ndarray:
 def measure(spec: PolicySpec, clips: Path) -> tuple[dict, dict]:
   """Per-window splits of the policy and of the clips, and the plotted traces."""
   schedules, trials, r = nominal_rollouts(spec, clips)
-  warm = warmup_steps()
+  warm, kernel = warmup_steps(), yaw_kernel(spec.task)
   mine, human, traces = [], [], {}
   for n, (s, t) in enumerate(zip(schedules, trials, strict=True)):
     if r.fell[n]:
@@ -86,7 +129,14 @@ def measure(spec: PolicySpec, clips: Path) -> tuple[dict, dict]:
     command = r.command[n, frames, 2].astype(np.float64)
     rate = r.twist[n, frames, 2].astype(np.float64)
     own = clip_rate(s)[: len(rate)]
-    mine.append({"kind": s.kind, **split(rate, command)})
+    length = int(r.length[n])
+    worth = steering_worth(
+      r.twist[n, :length, 2].astype(np.float64),
+      r.command[n, :length, 2].astype(np.float64),
+      kernel,
+      warm,
+    )
+    mine.append({"kind": s.kind, **split(rate, command), **worth})
     human.append({"kind": s.kind, **split(own, s.twist[: len(own), 2])})
     if s.clip == PLOTTED and not traces:
       traces = {"window": t.name, "command": command, "clip": own, "policy": rate}
@@ -149,7 +199,8 @@ def main() -> None:
         f"{name:14s} {kind:11s} {s['windows']:2d} windows:",
         " / ".join(f"{s[k]:.3f}" for k in PARTS),
         f"(clips' sway {sway:.3f}), gain {s['turn_gain']:.2f},",
-        f"{s['heading_deg']:5.1f} deg",
+        f"{s['heading_deg']:5.1f} deg; perfect steering gains",
+        ", ".join(f"{k} {s[k + '_steered'] - s[k]:+.3f}/s" for k in KERNELS),
       )
 
 
