@@ -20,6 +20,7 @@ import warnings
 
 import torch
 
+from mjlab_psm.constants import bundled_predictor_path
 from mjlab_psm.predictor import MotionPredictor, PredictorConfig, load_predictor
 
 
@@ -27,8 +28,9 @@ def eager_copy(
   scripted: torch.nn.Module, cfg: PredictorConfig, device: str
 ) -> MotionPredictor:
   model = MotionPredictor(cfg)
-  # Files exported before calibration existed have no output_scale: ones.
-  model.load_state_dict({"output_scale": model.output_scale, **scripted.state_dict()})
+  # Buffers a file lacks keep the network's defaults: older files have no
+  # output_scale (ones), files without a posture head no posture_* (zeros).
+  model.load_state_dict({**model.state_dict(), **scripted.state_dict()})
   model = model.to(device).eval()
   for layer in model.gru:
     layer.flatten_parameters()
@@ -78,7 +80,11 @@ def median_ms(fn, history, command, runs: int, device: str) -> float:
 
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-  ap.add_argument("--predictor", default="src/mjlab_psm/assets/predictor_g1.pt")
+  ap.add_argument(
+    "--predictor",
+    default=str(bundled_predictor_path()),
+    help="default: the bundled one",
+  )
   ap.add_argument("--device", default="cuda")
   ap.add_argument("--batch", type=int, default=4096)
   ap.add_argument("--runs", type=int, default=100)
