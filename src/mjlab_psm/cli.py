@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
   "predictor posture": ("predictor_posture", "PredictorPosture"),
   "eval": ("eval", "Eval"),
   "reward-balance": ("reward_balance", "RewardBalance"),
+  "goals": ("goals", "Goals"),
   "render": ("render", "Render"),
   "sim2sim": ("sim2sim", "Sim2Sim"),
 }

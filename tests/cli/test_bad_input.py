@@ -150,6 +150,18 @@ CASES = {
     "eval --policy a=zero --clips {clips} --out {out} --seeds 0",
     "--seeds 0: must be >= 1",
   ),
+  "goals of a text file": (
+    "goals --metrics {text} --pair psm:vanilla",
+    "--metrics {text}: not a metrics.json of `mjlab-psm eval`",
+  ),
+  "goals of a missing file": (
+    "goals --metrics {missing}.json --pair psm:vanilla",
+    "--metrics {missing}.json: no such file",
+  ),
+  "goals of half a pair": (
+    "goals --metrics {missing}.json --pair psm",
+    "--pair 'psm': expected PSM:VANILLA",
+  ),
 }
 
 
