@@ -5,6 +5,9 @@
 # check without compiled kernels. Each output lands in $OUT (or ./speed_out).
 #
 #   bash benchmarks/gpu_speed.sh [NUM_ENVS]
+#
+# OVERHEAD_ARGS adds psm_overhead.py arguments, e.g. the opt-in terms' cost:
+# OVERHEAD_ARGS="--reward-weight style_arm_swing 0.5 --reward-weight track_turn_rate 2.0"
 set -uo pipefail
 envs=${1:-4096}
 out=$(mkdir -p "${OUT:-speed_out}" && cd "${OUT:-speed_out}" && pwd)
@@ -28,7 +31,8 @@ else
   opts+=(--fused-style)
 fi
 echo "compiled graphs ok: $compiled_ok; timing ${opts[*]}" | tee "$out/timing.txt"
-timeout 230 python3 psm_overhead.py --num-envs "$envs" --device cuda --rounds 6 "${opts[@]}" 2>&1 |
+# shellcheck disable=SC2086 # OVERHEAD_ARGS is a list of words
+timeout 230 python3 psm_overhead.py --num-envs "$envs" --device cuda --rounds 6 "${opts[@]}" ${OVERHEAD_ARGS:-} 2>&1 |
   quiet | tail -8 | tee -a "$out/timing.txt"
 # The uncompiled graphs' check last: a call cut short still brings back the
 # compiled check and the timing, the figures the issue asks for.

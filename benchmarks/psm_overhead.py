@@ -19,7 +19,8 @@ warm-up; without the flag PSM runs eager here), and
 nine (`psm_unfused`), `--with-uncompiled-psm` times the same PSM without
 `--compile` beside it (`psm_uncompiled`: what compiling gains inside the
 graphs), and `--with-eager-psm` times PSM with none of these in the same
-rounds too.
+rounds too. `--reward-weight NAME W` sets a term's weight in each task that
+has it (the opt-in `track_turn_rate` in both, `style_arm_swing` in PSM).
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16
@@ -57,13 +58,21 @@ def build(
   compile_features: bool,
   cuda_graph: bool,
   fused_style: bool,
+  reward_weights: dict[str, float],
 ):
   from mjlab.envs import ManagerBasedRlEnv
   from mjlab.rl import RslRlVecEnvWrapper
   from mjlab.tasks.registry import load_rl_cfg, load_runner_cls
 
   env_cfg = benchmark_env_cfg(
-    task, num_envs, dtype, curriculum, compile_features, cuda_graph, fused_style
+    task,
+    num_envs,
+    dtype,
+    curriculum,
+    compile_features,
+    cuda_graph,
+    fused_style,
+    reward_weights,
   )
   agent_cfg = load_rl_cfg(task)
   env = RslRlVecEnvWrapper(ManagerBasedRlEnv(cfg=env_cfg, device=device))
@@ -106,7 +115,13 @@ def main() -> None:
   with tempfile.TemporaryDirectory() as tmp:
     runners = {
       k: build(
-        t, args.num_envs, args.device, f"{tmp}/{k}", args.style_curriculum, *opts
+        t,
+        args.num_envs,
+        args.device,
+        f"{tmp}/{k}",
+        args.style_curriculum,
+        *opts,
+        args.reward_weights,
       )
       for k, (t, opts) in jobs.items()
     }
@@ -127,7 +142,8 @@ def main() -> None:
     f"device: {name}, envs: {args.num_envs}, timed iterations per task: "
     f"{args.rounds}, style terms: {style}, predictor {args.predictor_dtype}, "
     f"compiled features: {args.compile}, CUDA graphs: {args.cuda_graph}, "
-    f"fused style rewards: {args.fused_style}"
+    f"fused style rewards: {args.fused_style}, "
+    f"reward weights set: {args.reward_weights or 'none'}"
   )
   for k, v in med.items():
     print(f"  {k:<14} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")

@@ -26,7 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 TASKS = {"vanilla": "G1-Velocity-Vanilla", "psm": "G1-Velocity-PSM"}
 PARTS = {
@@ -123,6 +123,7 @@ def parse_device_args(ap: argparse.ArgumentParser) -> argparse.Namespace:
   args = ap.parse_args()
   if args.device == "cpu":
     os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  check_reward_weights(ap, args)
   return args
 
 
@@ -133,6 +134,29 @@ def _add_fused_style(ap: argparse.ArgumentParser) -> None:
     help="PSM's nine style rewards as one reward term (fused_style.py; "
     "benchmark only: what the fusion would save)",
   )
+  ap.add_argument(
+    "--reward-weight",
+    nargs=2,
+    action="append",
+    default=[],
+    metavar=("NAME", "W"),
+    help="a reward term's weight in each task that has it, e.g. the opt-in "
+    "track_turn_rate 2.0 (both) or style_arm_swing 0.5 (PSM)",
+  )
+
+
+def check_reward_weights(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+  """--reward-weight as a dict (args.reward_weights), each name some task's term."""
+  from mjlab.tasks.registry import load_env_cfg
+
+  try:
+    args.reward_weights = {name: float(w) for name, w in args.reward_weight}
+  except ValueError as e:
+    ap.error(f"--reward-weight: {e}")
+  terms = {n for task in TASKS.values() for n in load_env_cfg(task).rewards}
+  unknown = sorted(set(args.reward_weights) - terms)
+  if unknown:
+    ap.error(f"--reward-weight: no task has a reward term {unknown}")
 
 
 def sync(device: str) -> None:
@@ -157,18 +181,26 @@ def benchmark_env_cfg(
   compile_features: bool = False,
   cuda_graph: bool = False,
   fused_style: bool = False,
+  reward_weights: Mapping[str, float] | None = None,
 ):
   """The task's env config at `num_envs`; without `curriculum` PSM's style
   curriculum is dropped, so every style term runs at full weight (mjlab skips
-  a zero-weight term); `fused_style`: its style rewards as one term."""
+  a zero-weight term); `fused_style`: its style rewards as one term;
+  `reward_weights`: weights of the terms of these names that the task has
+  (opt-in terms such as `track_turn_rate` in both tasks, `style_arm_swing` in
+  PSM's)."""
   from fused_style import fuse_style_terms
   from mjlab.tasks.registry import load_env_cfg
+
+  from mjlab_psm.tasks.weights import set_reward_weights
 
   if fused_style and curriculum:
     raise ValueError("fused_style drops the style terms the curriculum names")
 
   cfg = load_env_cfg(task)
   cfg.scene.num_envs = num_envs
+  weights = reward_weights or {}
+  set_reward_weights(cfg, task, {k: w for k, w in weights.items() if k in cfg.rewards})
   if not curriculum:
     cfg.curriculum.pop("style", None)
   if "psm" in cfg.commands:
@@ -189,6 +221,7 @@ def build(
   compile_features: bool = False,
   cuda_graph: bool = False,
   fused_style: bool = False,
+  reward_weights: Mapping[str, float] | None = None,
 ):
   """The task's env with its style curriculum dropped and each part of PARTS
   wrapped by `wrap(fn, label)` (but the predictor inside a CUDA graph)."""
@@ -201,6 +234,7 @@ def build(
     compile_features=compile_features,
     cuda_graph=cuda_graph,
     fused_style=fused_style,
+    reward_weights=reward_weights,
   )
   env = ManagerBasedRlEnv(cfg, device=device)
   env.reward_manager.compute = wrap(env.reward_manager.compute, PARTS["reward terms"])
@@ -292,13 +326,19 @@ def main() -> None:
   _add_fused_style(ap)
   args = ap.parse_args()
   os.environ["CUDA_VISIBLE_DEVICES"] = ""
+  check_reward_weights(ap, args)
   import torch
 
   torch.set_num_threads(1)
   per_step: dict[str, dict[str, tuple[float, float]]] = {}
   calls: dict[str, Counter] = {}
   for key, task in TASKS.items():
-    env = build(task, args.num_envs, fused_style=args.fused_style)
+    env = build(
+      task,
+      args.num_envs,
+      fused_style=args.fused_style,
+      reward_weights=args.reward_weights,
+    )
     ops, calls[key] = count_ops(env, args.steps, args.warmup)
     env.close()
     per_step[key] = {
@@ -313,7 +353,8 @@ def main() -> None:
   n = args.steps
   print(
     f"aten ops per env step (cpu, {args.num_envs} envs, {n} steps); "
-    "all = nested ops counted, compute = innermost non-view ops"
+    "all = nested ops counted, compute = innermost non-view ops; "
+    f"reward weights set: {args.reward_weights or 'none'}"
   )
   head = f"{'part':<25}{'vanilla':>16}{'psm':>16}{'psm/vanilla':>16}"
   print(head)

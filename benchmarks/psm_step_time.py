@@ -96,6 +96,8 @@ def main() -> None:
       args.predictor_dtype,
       args.compile,
       args.cuda_graph,
+      args.fused_style,
+      args.reward_weights,
     )
     free = step_times(env, args.steps, args.warmup, timer)
     env.close()
