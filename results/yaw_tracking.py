@@ -7,7 +7,7 @@ The harness's yaw-rate RMSE compares the root's instantaneous yaw rate with the
 command, and a human pelvis turns back and forth with every step. On the
 harness's nominal held-out clip windows (one replica, seed 0) this splits each
 trajectory's yaw-rate error into its part over a gait cycle (the measured rate
-smoothed as the clips' commands are, `features.offline.SMOOTH_WINDOW`, minus the
+smoothed as the clips' commands are, `eval.metrics.steering_rate`, minus the
 command: steering) and the sway about it (measured minus smoothed), and gives
 the heading error that the steering part leaves after the window, per window
 kind and over all. The clips' own roots beside them give the human's sway: the
@@ -34,7 +34,6 @@ from pathlib import Path
 
 import matplotlib
 import numpy as np
-import torch
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -48,10 +47,10 @@ from nominal_trial import (  # noqa: E402
 )
 
 from mjlab_psm.constants import CONTROL_FPS  # noqa: E402
+from mjlab_psm.eval.metrics import steering_rate  # noqa: E402
 from mjlab_psm.eval.policies import PolicySpec  # noqa: E402
 from mjlab_psm.eval.schedules import Schedule  # noqa: E402
-from mjlab_psm.features.command import smooth_twist  # noqa: E402
-from mjlab_psm.features.offline import SMOOTH_WINDOW, root_twist  # noqa: E402
+from mjlab_psm.features.offline import root_twist  # noqa: E402
 
 PARTS = ("total", "steering", "sway")
 KERNELS = ("instant", "windowed")
@@ -64,7 +63,7 @@ def split(rate: np.ndarray, command: np.ndarray) -> dict[str, float]:
   """RMSE (rad/s) of `rate - command` and of its steering and sway parts, the
   heading error (deg) the window ends with, and the turn gain (the smoothed
   rate's least-squares slope on the command: below 1 turns too little)."""
-  slow = smoothed(rate)
+  slow = steering_rate(rate)
   parts = {"total": rate - command, "steering": slow - command, "sway": rate - slow}
   out = {k: float(np.sqrt(np.mean(v**2))) for k, v in parts.items()}
   out["heading_deg"] = float(np.degrees(abs(np.sum(rate - command)) / CONTROL_FPS))
@@ -94,18 +93,13 @@ def steering_worth(
   """Each kernel's rate (/s) after `warm` frames, as flown and with perfect
   steering (the rate's smoothed part replaced by the command, its sway kept)."""
   weight, std, window = kernel
-  steered = command + rate - smoothed(rate)
+  steered = command + rate - steering_rate(rate)
   out = {}
   for name, r in (("", rate), ("_steered", steered)):
     error = command - r
     for kind, e in (("instant", error), ("windowed", trailing_mean(error, window))):
       out[kind + name] = float(weight * np.mean(np.exp(-(e[warm:] ** 2) / std**2)))
   return out
-
-
-def smoothed(rate: np.ndarray) -> np.ndarray:
-  """The yaw rate over a gait cycle, smoothed as the clips' commands are."""
-  return smooth_twist(torch.from_numpy(rate)[:, None], SMOOTH_WINDOW)[:, 0].numpy()
 
 
 def clip_rate(schedule: Schedule) -> np.ndarray:
@@ -162,7 +156,7 @@ def plot(out: Path, traces: dict[str, dict]) -> None:
   first = next(iter(traces.values()))
   t = np.arange(len(first["command"])) / CONTROL_FPS
   for ax, smooth in zip(axes, (False, True), strict=True):
-    shown = smoothed if smooth else (lambda x: x)
+    shown = steering_rate if smooth else (lambda x: x)
     ax.plot(t, shown(first["clip"]), color="0.6", lw=1.2, label="clip (human)")
     for name, tr in traces.items():
       ax.plot(t[: len(tr["policy"])], shown(tr["policy"]), lw=1, label=name)

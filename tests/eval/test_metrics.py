@@ -7,13 +7,15 @@ from mjlab_psm.eval.metrics import (
   StyleSigmas,
   rate_stat,
   recovery,
+  rmse,
   stat,
+  steering_rmse,
   style_dtw,
   target_features,
 )
 from mjlab_psm.eval.rollout import Rollouts
 from mjlab_psm.features.layout import FeatureLayout
-from mjlab_psm.features.offline import clip_features
+from mjlab_psm.features.offline import SMOOTH_WINDOW, clip_features
 from mjlab_psm.motion import RobotKinematics, load_clip, resample, walking_segments
 from mjlab_psm.motion.walking import WalkingFilterCfg
 from mjlab_psm.robots import G1
@@ -99,3 +101,14 @@ def test_clip_replayed_as_a_rollout_matches_its_reference(shared_clips_dir):
   upper_shift, _ = style_dtw(feats[5:], ref[:-5], sigmas)
   framewise = np.mean(((feats[5:, :17] - ref[:-5, :17]) / sigmas.upper) ** 2)
   assert upper_shift < 0.2 * framewise
+
+
+def test_steering_leaves_the_sway_of_each_gait_cycle_out():
+  t = np.arange(10 * SMOOTH_WINDOW)
+  sway = 0.6 * np.sin(2 * np.pi * t / SMOOTH_WINDOW)
+  command = np.full(len(t), 0.4)
+  assert rmse(command + sway - command) > 0.4
+  assert steering_rmse(command + sway, command) < 0.05
+  # Turning at 0.3 of the command: the steering error is what is missing.
+  assert steering_rmse(0.3 * command + sway, command) == pytest.approx(0.28, abs=0.03)
+  assert np.isnan(steering_rmse(np.array([]), np.array([])))

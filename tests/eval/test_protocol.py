@@ -180,6 +180,7 @@ ENTRY = [
   "gait_dtw",
   "velocity_rmse",
   "yaw_rate_rmse",
+  "steering_rmse",
   "fall_rate",
   "nominal_fall_rate",
   "t_vel",
@@ -213,11 +214,14 @@ def test_metrics_json_keeps_its_format(measured):
   group = ["trajectories", "upper_body_dtw", "gait_dtw", "velocity_rmse"]
   assert list(entry["per_clip"]["walk1"]) == [*group, "nominal_fall_rate", "fall_rate"]
   push = entry["per_disturbance"]["push_forward"]
-  assert list(push) == ["fall_rate", *ENTRY[9:15]]
+  assert list(push) == [
+    "fall_rate",
+    *ENTRY[ENTRY.index("t_vel") : ENTRY.index("fell") + 1],
+  ]
   envelope = ["directions_deg", "impulses_ns", "survival", "trials_per_cell"]
   assert list(entry["envelope"]) == [*envelope, "fell_before_push"]
   rows = {tuple(r) for r in entry["trajectories"]}
-  measured_keys = ["velocity_rmse", "yaw_rate_rmse"]
+  measured_keys = ["velocity_rmse", "yaw_rate_rmse", "steering_rmse"]
   assert rows == {
     (
       *ROW,

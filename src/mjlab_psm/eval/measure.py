@@ -23,6 +23,7 @@ from mjlab_psm.eval.metrics import (
   recovery,
   rmse,
   stat,
+  steering_rmse,
   style_dtw,
   target_features,
 )
@@ -68,6 +69,7 @@ def measure(
       frames = slice(warm, int(r.length[n]))
       row.velocity_rmse = rmse(err[n, frames])
       row.yaw_rate_rmse = rmse(yaw_err[n, frames])
+      row.steering_rmse = steering_rmse(r.twist[n, frames, 2], r.command[n, frames, 2])
       if t.reference is not None:
         row.upper_body_dtw, row.gait_dtw = style_dtw(
           features[n, frames], t.reference, sigmas
@@ -89,6 +91,7 @@ def measure(
     gait_dtw=_stat(nominal, "gait_dtw"),
     velocity_rmse=_stat(nominal, "velocity_rmse"),
     yaw_rate_rmse=_stat(nominal, "yaw_rate_rmse"),
+    steering_rmse=_stat(nominal, "steering_rmse"),
     fall_rate=_fall_rate(disturbed),
     nominal_fall_rate=_fall_rate(nominal),
     recovery=_recovery_summary(events),

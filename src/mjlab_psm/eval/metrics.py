@@ -7,7 +7,10 @@
   (`PsmStyleCfg().upper_sigma` per joint, `.gait_sigma` per descriptor).
 - Velocity: the planar error ||u_xy - v_xy|| (m/s) of the measured yaw-frame
   root twist against the command; RMSE over a trajectory, and the yaw-rate
-  RMSE (rad/s) beside it.
+  RMSE (rad/s) beside it, with its steering part: the yaw rate smoothed over
+  a gait cycle as the clips' commands are, against the command (a human-like
+  pelvis turns back and forth with every step, which the yaw-rate RMSE counts
+  as error too).
 - Recovery: after a disturbance at step k_e, T_vel is the time until the
   planar error first drops below `eps` and stays below it for `hold` steps.
   The search ends at the next disturbance (or the trajectory's end); an event
@@ -29,8 +32,10 @@ from mjlab_psm.constants import CONTROL_FPS, GAIT_NAMES
 from mjlab_psm.eval.dtw import dtw
 from mjlab_psm.eval.results import RateStat, Stat
 from mjlab_psm.eval.rollout import Rollouts
+from mjlab_psm.features.command import smooth_twist
 from mjlab_psm.features.gait import ContactRule, duty_cycle
 from mjlab_psm.features.layout import FeatureLayout
+from mjlab_psm.features.offline import SMOOTH_WINDOW
 from mjlab_psm.features.pose import BodyPose
 from mjlab_psm.features.vectors import target_step
 from mjlab_psm.robots import G1, RobotSpec
@@ -87,6 +92,18 @@ def planar_error(r: Rollouts) -> np.ndarray:
 
 def rmse(x: np.ndarray) -> float:
   return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
+
+
+def steering_rate(rate: np.ndarray) -> np.ndarray:
+  """A yaw-rate series (T,) over a gait cycle, smoothed as the clips' commands
+  are (`SMOOTH_WINDOW`, edge-padded): the steering without the sway."""
+  series = torch.from_numpy(np.asarray(rate, dtype=np.float64))[:, None]
+  return smooth_twist(series, SMOOTH_WINDOW)[:, 0].numpy()
+
+
+def steering_rmse(rate: np.ndarray, command: np.ndarray) -> float:
+  """RMSE (rad/s) of the smoothed yaw rate against the commanded one."""
+  return rmse(steering_rate(rate) - command) if len(rate) else float("nan")
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,9 @@ are over replicas of each replica's rate, with "count" (of all "n") and
 (TASK@CLIP) runs its clip's windows only (`protocol` module doc), so its entry
 has no scripted scenarios and fewer trajectories. An entry holds:
 - upper_body_dtw, gait_dtw: nominal clip trajectories that did not fall;
-- velocity_rmse (m/s, planar), yaw_rate_rmse: nominal trajectories, idem;
+- velocity_rmse (m/s, planar), yaw_rate_rmse and steering_rmse (the yaw
+  rate smoothed over a gait cycle against the command: steering without the
+  sway; absent in metrics written before it): nominal trajectories, idem;
 - naturalness (`mjlab_psm.eval.naturalness.NATURALNESS`: step frequency,
   step length, double support, shoulder swing and arm-leg phase per arm):
   nominal clip trajectories that did not fall; clip_naturalness: the source

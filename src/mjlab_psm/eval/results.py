@@ -4,7 +4,7 @@
 its summaries, breakdowns per scenario, clip and disturbance, the push envelope
 and one `Trajectory` per rollout. `to_json` writes the format `eval/report.py`
 describes, key for key; `from_json` reads it back (metrics written before a
-field existed lack it: naturalness, package versions).
+field existed lack it: naturalness, steering, package versions).
 """
 
 from __future__ import annotations
@@ -72,6 +72,7 @@ class Trajectory:
   fall_time_s: float | None
   velocity_rmse: float | None = None
   yaw_rate_rmse: float | None = None
+  steering_rmse: float | None = None
   upper_body_dtw: float | None = None
   gait_dtw: float | None = None
   naturalness: dict[str, float | None] | None = None
@@ -232,6 +233,9 @@ class Measured:
   naturalness: dict[str, Stat] | None = None
   """None in metrics written before naturalness was measured."""
   clip_naturalness: dict[str, Stat] | None = None
+  steering_rmse: Stat | None = None
+  """The yaw rate over a gait cycle against the command (rad/s, nominal
+  trajectories); None in metrics written before it was measured."""
 
   def named(self, task: str, clip: str | None, policy: str) -> PolicyResult:
     """The `PolicyResult` of the policy that was measured."""
@@ -263,6 +267,11 @@ class PolicyResult(Measured):
       "gait_dtw": self.gait_dtw.to_json(),
       "velocity_rmse": self.velocity_rmse.to_json(),
       "yaw_rate_rmse": self.yaw_rate_rmse.to_json(),
+      **(
+        {"steering_rmse": self.steering_rmse.to_json()}
+        if self.steering_rmse is not None
+        else {}
+      ),
       "fall_rate": self.fall_rate.to_json(),
       "nominal_fall_rate": self.nominal_fall_rate.to_json(),
       **self.recovery.to_json(),
@@ -288,6 +297,9 @@ class PolicyResult(Measured):
       gait_dtw=Stat.from_json(d["gait_dtw"]),
       velocity_rmse=Stat.from_json(d["velocity_rmse"]),
       yaw_rate_rmse=Stat.from_json(d["yaw_rate_rmse"]),
+      steering_rmse=(
+        Stat.from_json(d["steering_rmse"]) if "steering_rmse" in d else None
+      ),
       fall_rate=RateStat.from_json(d["fall_rate"]),
       nominal_fall_rate=RateStat.from_json(d["nominal_fall_rate"]),
       recovery=RecoverySummary.from_json(d),
