@@ -25,8 +25,7 @@ def env(make_env):
 
 
 def _term(env, name):
-  rm = env.reward_manager
-  return rm._term_cfgs[rm._term_names.index(name)]
+  return env.reward_manager.get_term_cfg(name)
 
 
 def _value(env, name, yaw_rate: torch.Tensor) -> torch.Tensor:
