@@ -101,7 +101,7 @@ def summary(rows: list[dict]) -> dict:
 
 def plot(out: Path, result: dict) -> None:
   names = list(result)
-  fig, ax = plt.subplots(figsize=(1.6 + 1.3 * len(names), 4.2))
+  fig, ax = plt.subplots(figsize=(2.4 + 0.75 * len(names), 4.6))
   bottom = np.zeros(len(names))
   colours = plt.get_cmap("tab10").colors
   for c, g in enumerate(GAIT_NAMES):
@@ -111,6 +111,7 @@ def plot(out: Path, result: dict) -> None:
   if "vanilla" in result:
     goal = result["vanilla"]["gait_dtw"] / 3
     ax.axhline(goal, color="k", ls="--", lw=1, label="1/3 of vanilla's")
+  ax.tick_params(axis="x", labelrotation=35)
   ax.set_ylabel("gait DTW, split by descriptor")
   ax.set_title("Held-out clip windows: where the gait DTW comes from")
   ax.legend(fontsize=7, loc="upper right")

@@ -47,7 +47,7 @@ from nominal_trial import (  # noqa: E402
 )
 
 from mjlab_psm.constants import CONTROL_FPS  # noqa: E402
-from mjlab_psm.eval.metrics import steering_rate  # noqa: E402
+from mjlab_psm.eval.metrics import rmse, steering_rate  # noqa: E402
 from mjlab_psm.eval.policies import PolicySpec  # noqa: E402
 from mjlab_psm.eval.schedules import Schedule  # noqa: E402
 from mjlab_psm.features.offline import root_twist  # noqa: E402
@@ -65,7 +65,7 @@ def split(rate: np.ndarray, command: np.ndarray) -> dict[str, float]:
   rate's least-squares slope on the command: below 1 turns too little)."""
   slow = steering_rate(rate)
   parts = {"total": rate - command, "steering": slow - command, "sway": rate - slow}
-  out = {k: float(np.sqrt(np.mean(v**2))) for k, v in parts.items()}
+  out = {k: rmse(v) for k, v in parts.items()}
   out["heading_deg"] = float(np.degrees(abs(np.sum(rate - command)) / CONTROL_FPS))
   out["turn_gain"] = float(slow @ command / max(command @ command, 1e-9))
   return out
