@@ -8,8 +8,9 @@
 #
 # Runs: `vanilla`, `psm`, `tracking_<clip>` (G1-Tracking on IN_DIR/<clip>.csv)
 # and `fullbody_<clip>` (G1-Tracking-FullBody on it); a `_seed<N>` suffix
-# (`vanilla_seed7`, `psm_seed7`) trains that run with `--seed N` instead of the
-# task's 42 (its own `<run>.pt`; `psm_seed7` forks from `vanilla_seed7`).
+# (`vanilla_seed7`, `psm_seed7`, `tracking_walk1_subject2_seed7`) trains that
+# run with `--seed N` instead of the task's 42 (its own `<run>.pt`;
+# `psm_seed7` forks from `vanilla_seed7`).
 # IN_DIR holds `<run>.pt` from the previous chunk's $OUT (none on the first)
 # and the tracking clips. Each run is the documented continuation
 # `mjlab-psm train --task T --device cuda --num-envs 4096 --resume-from <run>.pt`.
@@ -102,7 +103,8 @@ for name in $run_names; do
     fi
     ;;
   tracking_* | fullbody_*)
-    clip="$in/${name#*_}.csv"
+    clip=${name#*_}
+    clip="$in/${clip%_seed*}.csv" # tracking_<clip>_seed7 tracks <clip> too
     task=G1-Tracking
     [ "${name%%_*}" = fullbody ] && task=G1-Tracking-FullBody
     [ -f "$clip" ] || { echo "== $name: no clip $clip" && continue; }
