@@ -49,7 +49,7 @@ class Train:
   reward_weight: Annotated[dict[str, float], EMPTY_BY_DEFAULT] = field(
     default_factory=dict
   )
-  """Full-strength weights of reward terms by name, e.g. `--reward-weight style_step_length 1.0`; the style curriculum ramps to these (for other overrides use `mjlab train TASK --env....`)."""
+  """Full-strength weights of reward terms by name, e.g. `--reward-weight style_arm_swing 0.5 track_turn_rate 2.0` (both opt-in terms at the candidate default's weights); the style curriculum ramps style terms to these (for other overrides use `mjlab train TASK --env....`)."""
 
 
 def check(args: Train) -> None:
