@@ -127,6 +127,7 @@ def main(out: Path, runs: dict[str, str]) -> None:
   fig, axes = plt.subplots(2, len(TAGS) // 2, figsize=(4.2 * len(TAGS) // 2, 6.6))
   for ax, (tag, label) in zip(axes.flat, TAGS.items(), strict=True):
     for k, (name, (series, starts)) in enumerate(data.items()):
+      colour, style = f"C{k % 10}", "-" if k < 10 else "--"  # 10 colours
       points = series[tag]
       its = sorted(points)
       values = [points[i] for i in its]
@@ -135,11 +136,11 @@ def main(out: Path, runs: dict[str, str]) -> None:
         for i in its
       ]
       if any(biased):
-        ax.plot(its, values, lw=0.6, color=f"C{k}", alpha=0.25)
+        ax.plot(its, values, lw=0.6, color=colour, ls=style, alpha=0.25)
       clean = [float("nan") if b else v for v, b in zip(values, biased, strict=True)]
-      ax.plot(its, clean, label=name, lw=1.2, color=f"C{k}")
+      ax.plot(its, clean, label=name, lw=1.2, color=colour, ls=style)
       for it in starts if points else ():
-        ax.axvline(it, color=f"C{k}", ls=":", lw=0.8)
+        ax.axvline(it, color=colour, ls=":", lw=0.8)
     ax.set_xlabel("PPO iteration")
     ax.set_title(label, fontsize=9)
     ax.grid(alpha=0.3)

@@ -155,15 +155,16 @@ def _torch_file(flag: str, path: Path) -> object:
     ) from None
 
 
-def check_policy_checkpoint(flag: str, path: Path) -> None:
+def check_policy_checkpoint(flag: str, path: Path) -> dict:
   """Refuse a file that is not an rsl-rl checkpoint (a dict with the actor's
-  weights, `actor_state_dict`)."""
+  weights, `actor_state_dict`); returns what it holds, read on the CPU."""
   state = _torch_file(flag, path)
   if not isinstance(state, dict) or "actor_state_dict" not in state:
     keys = sorted(state)[:6] if isinstance(state, dict) else type(state).__name__
     raise InputError(
       f"{_given(flag, path)}: not an rsl-rl checkpoint (no actor_state_dict; has {keys})"
     )
+  return state
 
 
 def check_onnx(flag: str, path: Path) -> None:

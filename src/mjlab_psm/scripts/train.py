@@ -52,30 +52,33 @@ class Train:
   """Full-strength weights of reward terms by name, e.g. `--reward-weight style_arm_swing 0.5 track_turn_rate 2.0` (both opt-in terms at the candidate default's weights); the style curriculum ramps style terms to these (for other overrides use `mjlab train TASK --env....`)."""
 
 
-def check(args: Train) -> None:
-  """Refuse bad flags and files before mjlab's import (`mjlab_psm.inputs`)."""
+def check(args: Train) -> dict | None:
+  """Refuse bad flags and files before mjlab's import (`mjlab_psm.inputs`);
+  returns the checkpoint the run starts from, read once, if any."""
   check_at_least("--num-envs", args.num_envs, 1)
   check_at_least("--iterations", args.iterations, 1)
   check_at_least("--save-interval", args.save_interval, 1)
   if args.resume_from is not None and args.fork_from is not None:
     raise InputError("--resume-from and --fork-from exclude each other")
+  start = None
   if args.resume_from is not None:
-    check_policy_checkpoint("--resume-from", args.resume_from)
+    start = check_policy_checkpoint("--resume-from", args.resume_from)
   if args.fork_from is not None:
-    check_policy_checkpoint("--fork-from", args.fork_from)
+    start = check_policy_checkpoint("--fork-from", args.fork_from)
   if args.motion_file is not None:
     check_clips("--motion-file", args.motion_file)
   if args.predictor is not None:
     from mjlab_psm.predictor import load_predictor
 
     load_predictor(args.predictor)
+  return start
 
 
 def train_config(args: Train) -> TrainConfig:
   """mjlab's TrainConfig for `args` (a resumed or forked checkpoint staged under
   `args.log_root`)."""
   use_device(args.device)
-  check(args)
+  start_state = check(args)
   from mjlab.scripts.train import TrainConfig
   from mjlab.tasks.registry import list_tasks
 
@@ -102,7 +105,7 @@ def train_config(args: Train) -> TrainConfig:
     use_predictor(cfg.env, args.task, args.predictor)
   start, widen, infos = args.resume_from, 0, {}
   if args.resume_from is not None:
-    check_resume_keeps_predictor(cfg.env, args.resume_from)
+    check_resume_keeps_predictor(cfg.env, start_state, args.resume_from)
   if args.fork_from is not None:
     from mjlab_psm.style.config import STATE
     from mjlab_psm.style.provenance import RECORD, predictor_record
@@ -114,7 +117,7 @@ def train_config(args: Train) -> TrainConfig:
     from mjlab_psm.tasks.fork import stage_checkpoint
 
     experiment_dir = Path(args.log_root) / cfg.agent.experiment_name
-    run, checkpoint = stage_checkpoint(start, experiment_dir, widen, infos)
+    run, checkpoint = stage_checkpoint(start_state, start, experiment_dir, widen, infos)
     cfg.agent.resume, cfg.agent.load_run, cfg.agent.load_checkpoint = (
       True,
       run,
@@ -124,22 +127,17 @@ def train_config(args: Train) -> TrainConfig:
   return replace(cfg, log_root=args.log_root, gpu_ids=gpu_ids)
 
 
-def check_resume_keeps_predictor(env_cfg, checkpoint: Path) -> None:
+def check_resume_keeps_predictor(env_cfg, saved: dict, checkpoint: Path) -> None:
   """A PSM run continues on the predictor it was trained on
   (`style.provenance`): refused here, before any env is built, where the
-  checkpoint records one (one that does not may be Vanilla's, which the
-  runner refuses with its own reason)."""
+  checkpoint `saved` (read from `checkpoint`) records one (one that does not
+  may be Vanilla's, which the runner refuses with its own reason)."""
+  from mjlab_psm.style import provenance
   from mjlab_psm.style.config import STATE
 
   state = env_cfg.commands.get(STATE)
-  if state is None:
-    return
-  import torch
-
-  from mjlab_psm.style import provenance
-
-  infos = torch.load(checkpoint, map_location="cpu", weights_only=False).get("infos")
-  if provenance.RECORD not in (infos or {}):
+  infos = saved.get("infos")
+  if state is None or provenance.RECORD not in (infos or {}):
     return
   try:
     provenance.check_resumed_predictor(infos, state.predictor_path, checkpoint)

@@ -81,18 +81,16 @@ def _optimizer_index(checkpoint: dict[str, Any]) -> int:
 
 
 def stage_checkpoint(
+  state: dict[str, Any],
   path: Path,
   experiment_dir: Path,
   widen_critic_by: int = 0,
   infos: dict[str, Any] | None = None,
 ) -> tuple[str, str]:
-  """Lay `path` out as a run mjlab can resume, re-saved with CPU tensors so a
-  GPU checkpoint resumes anywhere, with `infos` added to its own (a fork's
-  predictor record); returns mjlab's (load_run, load_checkpoint)."""
-  if not path.is_file():
-    raise FileNotFoundError(f"{path}: no such checkpoint")
+  """Lay checkpoint `state`, read on the CPU from `path`, out as a run mjlab
+  can resume (so a GPU checkpoint resumes anywhere), with `infos` added to its
+  own (a fork's predictor record); returns mjlab's (load_run, load_checkpoint)."""
   run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
-  state = torch.load(path, map_location="cpu", weights_only=False)
   if widen_critic_by:
     state = widen_critic(state, widen_critic_by)
   if infos:
