@@ -6,8 +6,8 @@
 #
 #   bash benchmarks/gpu_speed.sh [NUM_ENVS]
 #
-# OVERHEAD_ARGS adds psm_overhead.py arguments, e.g. the opt-in terms' cost:
-# OVERHEAD_ARGS="--reward-weight style_arm_swing 0.5 --reward-weight track_turn_rate 2.0"
+# OVERHEAD_ARGS adds psm_overhead.py arguments, e.g. Vanilla with the steering
+# term PSM has: OVERHEAD_ARGS="--reward-weight track_turn_rate 2.0"
 set -uo pipefail
 envs=${1:-4096}
 out=$(mkdir -p "${OUT:-speed_out}" && cd "${OUT:-speed_out}" && pwd)

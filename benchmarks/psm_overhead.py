@@ -20,7 +20,7 @@ nine (`psm_unfused`), `--with-uncompiled-psm` times the same PSM without
 `--compile` beside it (`psm_uncompiled`: what compiling gains inside the
 graphs), and `--with-eager-psm` times PSM with none of these in the same
 rounds too. `--reward-weight NAME W` sets a term's weight in each task that
-has it (the opt-in `track_turn_rate` in both, `style_arm_swing` in PSM).
+has it (`track_turn_rate`: on in PSM, off in Vanilla; `style_arm_swing` in PSM).
 
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda
     python benchmarks/psm_overhead.py --num-envs 4096 --device cuda --predictor-dtype float16

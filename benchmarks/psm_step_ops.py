@@ -140,8 +140,8 @@ def _add_fused_style(ap: argparse.ArgumentParser) -> None:
     action="append",
     default=[],
     metavar=("NAME", "W"),
-    help="a reward term's weight in each task that has it, e.g. the opt-in "
-    "track_turn_rate 2.0 (both) or style_arm_swing 0.5 (PSM)",
+    help="a reward term's weight in each task that has it, e.g. track_turn_rate "
+    "2.0 (on in PSM, off in Vanilla) or style_arm_swing 0 (PSM)",
   )
 
 
@@ -187,7 +187,7 @@ def benchmark_env_cfg(
   curriculum is dropped, so every style term runs at full weight (mjlab skips
   a zero-weight term); `fused_style`: its style rewards as one term;
   `reward_weights`: weights of the terms of these names that the task has
-  (opt-in terms such as `track_turn_rate` in both tasks, `style_arm_swing` in
+  (`track_turn_rate` in both tasks, on in PSM only; `style_arm_swing` in
   PSM's)."""
   from fused_style import fuse_style_terms
   from mjlab.tasks.registry import load_env_cfg

@@ -38,10 +38,10 @@
 # with (its checkpoints record it). PSM_ARGS adds train arguments to PSM runs,
 # e.g. `RUNS=psm_steplen PSM_ARGS="--reward-weight style_step_length 1.0"`
 # continues IN_DIR/psm_steplen.pt (a copy of psm.pt) with a stronger pull, and
-# `RUNS=psm_next PSM_ARGS="--reward-weight style_arm_swing 0.5 track_turn_rate 2.0"`
-# continues IN_DIR/psm_next.pt (a copy of in_progress/psm_next_1500.pt; with
-# none there it forks IN_DIR/vanilla_next_300.pt, a copy of vanilla_300.pt)
-# with both opt-in terms on (the candidate default). PSM_PREDICTOR and
+# `RUNS=psm_steps PSM_ARGS="--reward-weight style_stride 2.5 style_step_period 2.5"`
+# continues IN_DIR/psm_steps.pt (a copy of in_progress/psm_steps_2039.pt; with
+# none there it forks IN_DIR/vanilla_steps_300.pt, a copy of vanilla_300.pt)
+# with step terms at 2.5 instead of the default's 1.5. PSM_PREDICTOR and
 # PSM_ARGS apply to every PSM run of a call: give runs that differ in them
 # calls of their own, side by side.
 set -uo pipefail

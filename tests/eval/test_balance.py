@@ -46,7 +46,10 @@ def test_replay_pays_the_clip_its_steps(windows):
   upper = rates.terms.index("style_upper_body")
   assert lafan1.terms == rates.terms
   assert abs(lafan1.rates[:, upper] - rates.rates[:, upper]).max() > 1e-3
-  assert (lafan1.rates[:, rates.terms.index("style_arm_swing")] == 0).all()  # off
+  # The swing's target is the clips' swing, not the predictor's: the default
+  # weight (0.5) pays half what weight 1.0 does.
+  swing = rates.terms.index("style_arm_swing")
+  assert np.allclose(lafan1.rates[:, swing], 0.5 * rates.rates[:, swing])
 
 
 def test_the_new_default_prefers_the_clips_gait_to_the_shuffle(

@@ -268,7 +268,7 @@ def test_arm_swing_waits_for_a_full_window_and_forgets_at_reset(env):
   that falls starts again) and for a command too slow to swing at, then in
   (0, 1]; a reset empties one env's window, not the others'."""
   swing = env.reward_manager.get_term_cfg("style_arm_swing")
-  assert swing.weight == 0.0  # off by default
+  weight, swing.weight = swing.weight, 0.0  # skipped by env.step: only our calls count
   command = env.command_manager.get_term("twist").vel_command_b
   env.reset()
   swing.func.reset()
@@ -289,6 +289,7 @@ def test_arm_swing_waits_for_a_full_window_and_forgets_at_reset(env):
   assert r[kept] == 0 and (r[full] > 0).sum() == full.sum() - 1
   command[:] = 0.0  # standing: no swing asked for
   assert torch.all(swing.func(env, **swing.params) == 0)
+  swing.weight = weight
 
 
 def test_human_swing_grows_with_speed_and_stops_at_the_fit_range():
@@ -300,13 +301,14 @@ def test_human_swing_grows_with_speed_and_stops_at_the_fit_range():
   assert 0.05 < at[0] and at[2] < 0.3  # rad of std: a human arm's swing
 
 
-def test_arm_swing_is_off_by_default_and_ramps_with_the_upper_body():
-  """The curriculum scales style_arm_swing with lambda_upper, so a weight set
-  for training (`--reward-weight style_arm_swing 1.0`) comes in with r_up."""
+def test_arm_swing_is_on_by_default_and_ramps_with_the_upper_body():
+  """The curriculum scales style_arm_swing with lambda_upper, so its weight,
+  the default's or one set for training (`--reward-weight style_arm_swing
+  1.0`), comes in with r_up."""
   from mjlab_psm.style.config import PsmStyleCfg
 
   cfg = load_env_cfg("G1-Velocity-PSM")
-  assert cfg.rewards["style_arm_swing"].weight == PsmStyleCfg().arm_swing_weight == 0
+  assert cfg.rewards["style_arm_swing"].weight == PsmStyleCfg().arm_swing_weight == 0.5
   assert "style_arm_swing" in cfg.curriculum["style"].params["upper_terms"]
 
 

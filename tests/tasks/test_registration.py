@@ -36,8 +36,12 @@ def test_vanilla_and_psm_differ_only_by_style():
   extra = set(psm.rewards) - set(vanilla.rewards)
   assert extra and all(n.startswith("style_") for n in extra)
   assert set(vanilla.rewards) <= set(psm.rewards)
+  # Steering over a gait cycle: off in Vanilla, switched on with PSM's style.
+  steering = psm.curriculum["style"].params["steering_terms"]
+  assert steering and all(vanilla.rewards[n].weight == 0 for n in steering)
   for name, term in vanilla.rewards.items():
-    assert math.isclose(term.weight, psm.rewards[name].weight), name
+    if name not in steering:
+      assert math.isclose(term.weight, psm.rewards[name].weight), name
   assert set(psm.commands) - set(vanilla.commands) == {"psm"}
   assert set(vanilla.events) == set(psm.events)
 

@@ -49,7 +49,7 @@ class Train:
   reward_weight: Annotated[dict[str, float], EMPTY_BY_DEFAULT] = field(
     default_factory=dict
   )
-  """Full-strength weights of reward terms by name, e.g. `--reward-weight style_arm_swing 0.5 track_turn_rate 2.0` (both opt-in terms at the candidate default's weights); the style curriculum ramps style terms to these (for other overrides use `mjlab train TASK --env....`)."""
+  """Full-strength weights of reward terms by name, e.g. `--reward-weight style_stride 2.5 style_step_period 2.5` (step terms stronger than the default's 1.5); the style curriculum ramps style terms to these (for other overrides use `mjlab train TASK --env....`)."""
 
 
 def check(args: Train) -> dict | None:

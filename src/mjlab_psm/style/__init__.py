@@ -6,8 +6,9 @@
   through the pure step functions (`update.py`) and the frozen predictor
   (`predictor_io.py`), replayed from CUDA graphs on CUDA devices
   (`cuda_graph.py`), compiled on request;
-- `rewards.py`: the upper-body, arm-swing (off by default), gait and step
-  rewards (kernels in `kernels.py`);
+- `rewards.py`: the upper-body, arm-swing, gait and step rewards (kernels in
+  `kernels.py`);
+- `steering.py`: the yaw rate over a gait cycle, which a swaying gait needs;
 - `curriculum.py`: locomotion first, style later;
 - `ghost.py`: the style target drawn beside the robot in `mjlab play`.
 """
@@ -29,6 +30,7 @@ from mjlab_psm.style.rewards import (
   style_upper_body,
 )
 from mjlab_psm.style.state import TWIST, StyleState, StyleStateCfg
+from mjlab_psm.style.steering import track_turn_rate
 
 __all__ = [
   "STATE",
@@ -45,4 +47,5 @@ __all__ = [
   "style_gait",
   "style_step",
   "style_upper_body",
+  "track_turn_rate",
 ]

@@ -35,6 +35,7 @@ from mjlab_psm.style.rewards import (
   style_upper_body,
 )
 from mjlab_psm.style.state import TWIST, StyleStateCfg
+from mjlab_psm.style.steering import turn_rate_term
 
 STATE = "psm"
 """Name of the StyleState command term."""
@@ -57,14 +58,21 @@ class PsmStyleCfg:
     }
   )
   """Per-joint kernel widths (rad) of r_up."""
-  arm_swing_weight: float = 0.0
+  arm_swing_weight: float = 0.5
   """Weight of `style_arm_swing`: the shoulders' swing, at least the clips' at
-  the commanded speed. 0 (off) by default; e.g. `--reward-weight style_arm_swing
-  0.5` trains with it (ramped in with the upper-body style; docs/reward.md)."""
+  the commanded speed, ramped in with the upper-body style (docs/reward.md).
+  0 leaves the swing to r_up alone."""
   arm_swing_sigma: float = 0.05
   """Kernel width (rad) of the swing's (std's) shortfall."""
   human_swing: HumanSwing = field(default_factory=HumanSwing)
   """The clips' shoulder swing by commanded speed."""
+  turn_rate_weight: float = 2.0
+  """Weight of `track_turn_rate`, the yaw rate over a gait cycle
+  (`style/steering.py`), on from `upper_iters[0]`: a human gait sways the
+  pelvis, which hides steering from an instantaneous yaw-rate reward. It
+  replaces a task's own `track_turn_rate`; 0 leaves the task's as it is."""
+  turn_rate_std: float | None = None
+  """Its kernel width (rad/s); None: the task's `track_angular_velocity` std."""
   gait_weight: float = 0.5
   """Weight of each of the 8 gait-descriptor rewards."""
   gait_sigma: dict[str, float] = field(
@@ -159,6 +167,11 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
       },
     )
     gait_terms.append(term)
+  steering = ("track_turn_rate",) if style.turn_rate_weight else ()
+  for term in steering:
+    cfg.rewards[term] = turn_rate_term(
+      style.twist_command_name, _turn_rate_std(cfg, style), style.turn_rate_weight
+    )
   if style.critic_sees_target:
     cfg.observations["critic"].terms[STYLE_TARGET] = ObservationTermCfg(
       func=vel_mdp.generated_commands, params={"command_name": STATE}
@@ -168,6 +181,7 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
     params={
       "upper_terms": ("style_upper_body", "style_arm_swing"),
       "gait_terms": tuple(gait_terms),
+      "steering_terms": steering,
       "upper_shaping_terms": style.upper_shaping_terms,
       "gait_shaping_terms": style.gait_shaping_terms,
       "upper_iters": style.upper_iters,
@@ -176,6 +190,18 @@ def add_psm_style(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg | None = None) -
       "steps_per_iteration": style.steps_per_iteration,
     },
   )
+
+
+def _turn_rate_std(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg) -> float:
+  if style.turn_rate_std is not None:
+    return style.turn_rate_std
+  yaw = cfg.rewards.get("track_angular_velocity")
+  if yaw is None or "std" not in yaw.params:
+    raise ValueError(
+      "track_turn_rate takes its std from the task's track_angular_velocity "
+      "term, which this task lacks; set PsmStyleCfg.turn_rate_std"
+    )
+  return yaw.params["std"]
 
 
 def _check_fits(cfg: ManagerBasedRlEnvCfg, style: PsmStyleCfg) -> None:

@@ -11,6 +11,8 @@ default: change both together).
 - lambda_gait ramps over `gait_iters`, starting later: scales the gait terms,
   and fades the generic gait-phase shaping (swing-height and clearance terms)
   down to `shaping_floor` of its weight.
+- steering terms switch on at `upper_iters[0]`, at full weight: the style's
+  sway starts there, and with it the need to pay steering over a gait cycle.
 The weights in the config are the full-strength ones; this term multiplies
 them, so CLI overrides of a weight keep working.
 """
@@ -35,11 +37,17 @@ def ramp(x: float, start: float, end: float) -> float:
 class style_curriculum:
   def __init__(self, cfg: CurriculumTermCfg, env: ManagerBasedRlEnv):
     p = cfg.params
-    groups = ("upper_terms", "gait_terms", "upper_shaping_terms", "gait_shaping_terms")
+    groups = (
+      "upper_terms",
+      "gait_terms",
+      "steering_terms",
+      "upper_shaping_terms",
+      "gait_shaping_terms",
+    )
     self.base = {
       name: env.reward_manager.get_term_cfg(name).weight
       for group in groups
-      for name in p[group]
+      for name in p.get(group, ())
     }
 
   def __call__(
@@ -54,15 +62,18 @@ class style_curriculum:
     gait_iters: tuple[float, float],
     shaping_floor: float,
     steps_per_iteration: int,
+    steering_terms: tuple[str, ...] = (),
   ) -> dict[str, torch.Tensor]:
     del env_ids
     it = env.common_step_counter / steps_per_iteration
     lam_up, lam_gait = ramp(it, *upper_iters), ramp(it, *gait_iters)
+    steer = ramp(it, upper_iters[0], upper_iters[0])
     fade_up = 1.0 - (1.0 - shaping_floor) * lam_up
     fade_gait = 1.0 - (1.0 - shaping_floor) * lam_gait
     for names, scale in (
       (upper_terms, lam_up),
       (gait_terms, lam_gait),
+      (steering_terms, steer),
       (upper_shaping_terms, fade_up),
       (gait_shaping_terms, fade_gait),
     ):

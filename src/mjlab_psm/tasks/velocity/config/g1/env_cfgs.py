@@ -13,7 +13,8 @@ starts from mjlab's stock `Mjlab-Velocity-Flat-Unitree-G1` config and changes:
 - `foot_clearance` and `foot_swing_height` are named the generic gait-phase
   shaping that PSM's curriculum attenuates;
 - `track_turn_rate`, the yaw-rate tracking of a gait cycle's mean, at weight 0
-  (off; `--reward-weight track_turn_rate W` turns it on).
+  (off in Vanilla; `--reward-weight track_turn_rate W` turns it on; PSM's
+  style switches it on: `style/steering.py`).
 Kept as stock: velocity tracking, upright, joint limits, action rate,
 slip and soft landing (impacts), self collisions, friction / encoder-bias /
 CoM randomisation and pushes every 1-3 s throughout training.
@@ -30,11 +31,10 @@ from mjlab.managers.reward_manager import RewardTermCfg
 from mjlab.tasks.velocity import mdp as vel_mdp
 from mjlab.tasks.velocity.config.g1.env_cfgs import unitree_g1_flat_env_cfg
 
-from mjlab_psm.constants import CONTROL_FPS
-from mjlab_psm.features.offline import SMOOTH_WINDOW
 from mjlab_psm.robots import G1
 from mjlab_psm.style.config import PsmStyleCfg, add_psm_style
-from mjlab_psm.tasks.velocity.mdp import root_height_l2, track_turn_rate
+from mjlab_psm.style.steering import turn_rate_term
+from mjlab_psm.tasks.velocity.mdp import root_height_l2
 
 GAIT_SHAPING_TERMS = ("foot_clearance", "foot_swing_height")
 UPPER_SHAPING_TERMS = ("pose_upper",)
@@ -52,16 +52,7 @@ def g1_locomotion_env_cfg(play: bool = False) -> ManagerBasedRlEnvCfg:
     func=root_height_l2, weight=-10.0, params={"target_height": G1.walking_height}
   )
   yaw = cfg.rewards["track_angular_velocity"].params
-  cfg.rewards["track_turn_rate"] = RewardTermCfg(
-    func=track_turn_rate,
-    weight=0.0,
-    params={
-      "command_name": yaw["command_name"],
-      "std": yaw["std"],
-      # The clips' commands are their twist over this window (one gait cycle).
-      "window_s": SMOOTH_WINDOW / CONTROL_FPS,
-    },
-  )
+  cfg.rewards["track_turn_rate"] = turn_rate_term(yaw["command_name"], yaw["std"], 0.0)
   return cfg
 
 

@@ -1,4 +1,5 @@
-"""`track_turn_rate` pays steering over a gait cycle, not the sway within it."""
+"""`track_turn_rate` pays steering over a gait cycle, not the sway within it;
+PSM switches it on with its style."""
 
 import math
 
@@ -9,7 +10,7 @@ from mjlab.tasks.registry import load_env_cfg
 
 from mjlab_psm.constants import CONTROL_FPS
 from mjlab_psm.features.offline import SMOOTH_WINDOW
-from mjlab_psm.tasks.velocity.mdp import track_turn_rate
+from mjlab_psm.style import PsmStyleCfg, add_psm_style, track_turn_rate
 
 TERM = "track_turn_rate"
 COMMAND = 0.4
@@ -55,11 +56,48 @@ def _cycle(env, gain: float, sway: float) -> tuple[torch.Tensor, torch.Tensor]:
   return windowed, torch.stack(instant).mean(0)
 
 
-def test_off_by_default_with_the_clips_command_window():
-  for task in ("G1-Velocity-Vanilla", "G1-Velocity-PSM"):
-    term = load_env_cfg(task).rewards[TERM]
-    assert term.weight == 0.0, task
+def test_off_in_vanilla_on_in_psm_over_the_clips_command_window():
+  vanilla, psm = (load_env_cfg(t) for t in ("G1-Velocity-Vanilla", "G1-Velocity-PSM"))
+  assert vanilla.rewards[TERM].weight == 0.0
+  assert psm.rewards[TERM].weight == PsmStyleCfg().turn_rate_weight > 0
+  assert psm.curriculum["style"].params["steering_terms"] == (TERM,)
+  for cfg in (vanilla, psm):
+    term = cfg.rewards[TERM]
     assert term.params["window_s"] == pytest.approx(SMOOTH_WINDOW / CONTROL_FPS)
+    assert term.params["std"] == cfg.rewards["track_angular_velocity"].params["std"]
+
+
+def test_psm_switches_steering_on_where_style_starts(make_env):
+  """Off through the shared locomotion phase (the fork from Vanilla stays
+  exact), at full weight from `upper_iters[0]`, whatever weight was set."""
+  env = make_env(
+    "G1-Velocity-PSM",
+    num_envs=1,
+    edit=lambda c: setattr(c.rewards[TERM], "weight", 3.0),
+  )
+  start = env.cfg.curriculum["style"].params["upper_iters"][0]
+
+  def weight_at(iteration: float) -> float:
+    env.common_step_counter = int(iteration * 24)
+    env.curriculum_manager.compute(env_ids=torch.arange(1))
+    return _term(env, TERM).weight
+
+  assert [weight_at(i) for i in (0, start - 1, start, 2 * start)] == [0, 0, 3.0, 3.0]
+
+
+def test_add_psm_style_needs_a_yaw_kernel_width_or_none():
+  cfg = load_env_cfg("G1-Velocity-Vanilla")
+  del cfg.rewards["track_angular_velocity"]
+  with pytest.raises(ValueError, match="turn_rate_std"):
+    add_psm_style(cfg)
+  add_psm_style(cfg, PsmStyleCfg(turn_rate_std=0.5))
+  assert cfg.rewards[TERM].params["std"] == 0.5
+  # At weight 0 the task's own term stays, outside the curriculum.
+  cfg = load_env_cfg("G1-Velocity-Vanilla")
+  own = cfg.rewards[TERM]
+  add_psm_style(cfg, PsmStyleCfg(turn_rate_weight=0.0))
+  assert cfg.rewards[TERM] is own
+  assert cfg.curriculum["style"].params["steering_terms"] == ()
 
 
 def test_sway_about_the_command_costs_nothing(env):
