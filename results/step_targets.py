@@ -7,7 +7,8 @@ rule the step rewards use online). Their medians per 0.1 m/s of commanded
 speed are fitted by a line over 0.2-1.2 m/s; the held-out clips are printed
 beside the fit. Then the step width (the gait descriptor) by commanded speed,
 training against held-out subjects, over the harness's clip windows: what a
-width target that follows the command would learn.
+width target that follows the command would learn; and the mean step width
+and foot yaw of each group.
 
   python results/step_targets.py ../shared/data/lafan1_g1_walk
 """
@@ -55,22 +56,27 @@ def binned(e: np.ndarray, width: float = 0.1, least: int = 20) -> np.ndarray:
   return np.array(out)
 
 
-def widths(clips: Path, names) -> np.ndarray:
-  """(F, 2) commanded planar speed and step width of every harness window frame."""
-  channel = len(G1.upper_body_joints) + GAIT_NAMES.index("step_width")
+STANCE = ("step_width", "left_foot_yaw", "right_foot_yaw")
+
+
+def stance(clips: Path, names) -> np.ndarray:
+  """(F, 4) commanded planar speed, step width and left / right foot yaw of
+  every harness window frame."""
+  channels = [len(G1.upper_body_joints) + GAIT_NAMES.index(d) for d in STANCE]
   rows = []
   for name in names:
     for s in clip_windows(clips, name, None):
       ref, twist = np.asarray(s.reference), np.asarray(s.twist)
       n = min(len(ref), len(twist))
-      rows.append(np.stack([np.hypot(*twist[:n, :2].T), ref[:n, channel]], -1))
+      speed = np.hypot(*twist[:n, :2].T)
+      rows.append(np.concatenate([speed[:, None], ref[:n][:, channels]], -1))
   return np.concatenate(rows)
 
 
 def print_widths(clips: Path) -> None:
   groups = {
-    "training": widths(clips, training_clips(clips)),
-    "held-out": widths(clips, HELD_OUT),
+    "training": stance(clips, training_clips(clips)),
+    "held-out": stance(clips, HELD_OUT),
   }
   print("\n| speed (m/s) | " + " | ".join(f"{g} width (m)" for g in groups) + " |")
   print("| --- |" + " --- |" * len(groups))
@@ -80,6 +86,11 @@ def print_widths(clips: Path) -> None:
       m = (w[:, 0] >= lo) & (w[:, 0] < lo + 0.2)
       cells.append(f"{w[m, 1].mean():.3f} ± {w[m, 1].std():.3f}" if m.any() else "-")
     print(f"| {lo:.1f}-{lo + 0.2:.1f} | " + " | ".join(cells) + " |")
+  for group, w in groups.items():
+    means = ", ".join(
+      f"{d} {m:+.3f}" for d, m in zip(STANCE, w[:, 1:].mean(0), strict=True)
+    )
+    print(f"{group} mean: {means}")
 
 
 def main() -> None:
