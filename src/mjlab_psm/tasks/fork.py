@@ -93,8 +93,8 @@ def stage_checkpoint(
   run = f"{'forked' if widen_critic_by else 'resumed'}_{path.parent.name}_{path.stem}"
   if widen_critic_by:
     state = widen_critic(state, widen_critic_by)
-  if infos:
-    state["infos"] = {**(state.get("infos") or {}), **infos}
+  if infos:  # a new dict: the caller's state stays as it was read
+    state = {**state, "infos": {**(state.get("infos") or {}), **infos}}
   (experiment_dir / run).mkdir(parents=True, exist_ok=True)
   torch.save(state, experiment_dir / run / path.name)
   return f"^{re.escape(run)}$", f"^{re.escape(path.name)}$"
