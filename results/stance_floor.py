@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 from nominal_trial import clip_windows, training_clips
+from step_targets import STANCE, stance
 
 from mjlab_psm.constants import GAIT_NAMES
 from mjlab_psm.eval.dtw import dtw
@@ -26,7 +27,6 @@ from mjlab_psm.robots import G1
 from mjlab_psm.scripts.eval import HELD_OUT
 from mjlab_psm.style.config import PsmStyleCfg
 
-STANCE = ("step_width", "left_foot_yaw", "right_foot_yaw")
 BREAKDOWN = Path(__file__).parent / "gait" / "gait_breakdown.json"
 
 
@@ -40,17 +40,15 @@ def gaits(clips: Path, names) -> list[np.ndarray]:
   ]
 
 
-def floor(windows: list[np.ndarray], stance: dict[str, float] | None) -> float:
+def floor(windows: list[np.ndarray], means: dict[str, float] | None) -> float:
   """Mean gait DTW of the windows against themselves with the stance held at
-  `stance` (None: each window's own means)."""
+  `means` (None: each window's own means)."""
   sigma = np.array([PsmStyleCfg().gait_sigma[d] for d in GAIT_NAMES])
   cols = [GAIT_NAMES.index(d) for d in STANCE]
   scores = []
   for g in windows:
     held = g.copy()
-    held[:, cols] = (
-      g[:, cols].mean(0) if stance is None else [stance[d] for d in STANCE]
-    )
+    held[:, cols] = g[:, cols].mean(0) if means is None else [means[d] for d in STANCE]
     scores.append(dtw(held, g, sigma))
   return float(np.mean(scores))
 
@@ -63,29 +61,26 @@ def main() -> None:
   )
   args = ap.parse_args()
   held_out = gaits(args.clips, HELD_OUT)
-  training = np.concatenate(gaits(args.clips, training_clips(args.clips)))
+  training = stance(args.clips, training_clips(args.clips))[:, 1:].mean(0)
   policy = json.loads(BREAKDOWN.read_text())[args.policy]["mean"]
-  cols = [GAIT_NAMES.index(d) for d in STANCE]
   rows = {
     "the window's own means": None,
-    "the training clips' means": dict(
-      zip(STANCE, training[:, cols].mean(0), strict=True)
-    ),
+    "the training clips' means": dict(zip(STANCE, training, strict=True)),
     f"{args.policy}'s means": {d: policy[d] for d in STANCE},
   }
   print(f"held-out windows: {len(held_out)}\n")
   print("| stance held at | step width (m) | foot yaw L / R (rad) | gait DTW |")
   print("| --- | --- | --- | --- |")
-  for label, stance in rows.items():
+  for label, held in rows.items():
     values = (
       "own | own"
-      if stance is None
+      if held is None
       else (
-        f"{stance['step_width']:.3f} | {stance['left_foot_yaw']:+.3f} / "
-        f"{stance['right_foot_yaw']:+.3f}"
+        f"{held['step_width']:.3f} | {held['left_foot_yaw']:+.3f} / "
+        f"{held['right_foot_yaw']:+.3f}"
       )
     )
-    print(f"| {label} | {values} | {floor(held_out, stance):.3f} |")
+    print(f"| {label} | {values} | {floor(held_out, held):.3f} |")
 
 
 if __name__ == "__main__":
