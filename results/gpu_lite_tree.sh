@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Shrinks the working tree that travels with every device call, so that
 # gpu_parts.sh's pieces grow and fewer calls carry them: a branch `gpu-lite`
-# of HEAD without results/' files but the scripts and the checkpoints the
-# jobs resume from (the 47 MB tree leaves ~16 MB pieces, 14 calls; this
-# one's 18 MB leave ~45 MB, 5 calls).
+# of HEAD without results/' files but its scripts and the PATHs given. The
+# jobs read their checkpoints and clips from a carried IN_DIR (`.gpu/in`), so
+# no checkpoint needs to travel in the tree: without them it is ~3 MB and the
+# wheels go in 4 pieces (with results/' 70 MB of checkpoints no carry is left).
 #
 #   bash results/gpu_lite_tree.sh on [PATH ...]   # keep these too (globs)
 #   GPU_WITH_CACHE=1 bash ../shared/gpu/stage.sh && bash results/gpu_parts.sh
@@ -24,8 +25,7 @@ on)
   git symbolic-ref --short HEAD > "$from"
   git checkout -q -b gpu-lite
   shopt -s nullglob
-  keep=(results/*.sh results/policies/in_progress/*.pt results/policies/vanilla.pt
-    results/policies/psm.pt "$@")
+  keep=(results/*.sh "$@")
   git ls-files results | grep -vxF -f <(printf '%s\n' "${keep[@]}") |
     git rm -q --cached --pathspec-from-file=-
   git commit -q -m "gpu-lite: the tree for device calls"
@@ -37,5 +37,5 @@ off)
   git checkout -q "$(cat "$from")" && git branch -q -D gpu-lite && rm "$from"
   echo "back on $(git symbolic-ref --short HEAD)"
   ;;
-*) sed -n '2,15p' "$0" >&2 && exit 2 ;;
+*) sed -n '2,16p' "$0" >&2 && exit 2 ;;
 esac

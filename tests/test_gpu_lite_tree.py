@@ -52,18 +52,18 @@ def repo(tmp_path):
   return tmp_path
 
 
-def test_on_keeps_the_scripts_and_checkpoints_and_off_restores_the_rest(repo):
-  on = lite(repo, "on", "results/README.md")
+def test_on_keeps_the_scripts_and_the_paths_given_and_off_restores_the_rest(repo):
+  on = lite(repo, "on", "results/README.md", "results/policies/in_progress/psm_1500.pt")
   assert on.returncode == 0, on.stderr
   assert set(git(repo, "ls-files").split()) == {
     "README.md",
     "results/README.md",
     "results/gpu_chunk.sh",
     "results/gpu_lite_tree.sh",
-    "results/policies/vanilla.pt",
     "results/policies/in_progress/psm_1500.pt",
   }
-  assert not (repo / "results/figure.png").exists()
+  for dropped in ("results/figure.png", "results/policies/vanilla.pt"):
+    assert not (repo / dropped).exists()
   assert git(repo, "status", "--porcelain") == ""
   off = lite(repo, "off")
   assert off.returncode == 0, off.stderr
