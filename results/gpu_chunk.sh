@@ -21,10 +21,11 @@
 # SAVE_INTERVAL=1 FORK=3 OMP_NUM_THREADS=1).
 # When the time is up, `timeout` sends SIGTERM and each run saves the
 # iteration it has reached (`mjlab_psm.tasks.velocity.rl.SavesWhenStopped`).
-# To stop one run at an iteration while another goes on, call the script twice
-# side by side, e.g. `(ITERATIONS=150 RUNS=tracking_walk1_subject2 bash
-# results/gpu_chunk.sh S IN > trk.log 2>&1) & RUNS=psm bash results/gpu_chunk.sh
-# S IN; wait` after setup (both copy into $OUT; the last writes logs.tgz).
+# To stop one run at an iteration while another goes on, or to give runs
+# different PSM_ARGS, call the script twice side by side with their own OUT and
+# RUNS_DIR, e.g. `(OUT=$OUT/a RUNS_DIR=/tmp/a ITERATIONS=150
+# RUNS=tracking_walk1_subject2 bash results/gpu_chunk.sh S IN > trk.log 2>&1) &
+# RUNS=psm bash results/gpu_chunk.sh S IN; wait` after setup.
 #
 # PSM starts from Vanilla's checkpoint at iteration FORK (300) with
 # `--fork-from`: until the style curriculum starts there
