@@ -3,8 +3,10 @@
 Both tasks are built in one process on the same device; iterations alternate
 between them (V, P, V, P, ...) after a warm-up, so drift affects both alike.
 Prints per-iteration medians and the PSM/Vanilla ratio (paper: ~1.10;
-target here: <= 1.03 at 4096 envs on one GPU), and the median and range of
-the ratio within each round (the run-to-run noise). PSM's style curriculum is
+target here: <= 1.03 at 4096 envs on one GPU), the median and range of
+the ratio within each round (the run-to-run noise), and each task's first,
+untimed iteration, which carries what a run pays once at start
+(`--compile`'s compilation, graph capture, the allocator). PSM's style curriculum is
 dropped, so every style term runs at full weight as in most of training (a
 zero-weight term is skipped: with the curriculum, the first iterations would
 time PSM without its rewards); `--style-curriculum` keeps it.
@@ -80,6 +82,15 @@ def build(
   return runner
 
 
+def timed_iteration(runner, device: str) -> float:
+  """Seconds of one PPO iteration, the device synchronised on both sides."""
+  sync(device)
+  t0 = time.perf_counter()
+  runner.learn(1)
+  sync(device)
+  return time.perf_counter() - t0
+
+
 def main() -> None:
   ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
   ap.add_argument("--rounds", type=int, default=5, help="timed iterations per task")
@@ -125,15 +136,12 @@ def main() -> None:
       )
       for k, (t, opts) in jobs.items()
     }
-    for r in runners.values():
-      r.learn(1)  # warm-up: kernel compilation, CUDA graphs, allocator
+    first: dict[str, float] = {}
+    for k, r in runners.items():
+      first[k] = timed_iteration(r, args.device)
     for _ in range(args.rounds):
       for k, r in runners.items():
-        sync(args.device)
-        t0 = time.perf_counter()
-        r.learn(1)
-        sync(args.device)
-        times[k].append(time.perf_counter() - t0)
+        times[k].append(timed_iteration(r, args.device))
   med = {k: statistics.median(v) for k, v in times.items()}
   name = device_name(args.device)
   steps = args.num_envs * 24
@@ -146,7 +154,10 @@ def main() -> None:
     f"reward weights set: {args.reward_weights or 'none'}"
   )
   for k, v in med.items():
-    print(f"  {k:<14} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s)")
+    print(
+      f"  {k:<14} {v:.3f} s/iteration  ({steps / v:,.0f} env-steps/s); "
+      f"first iteration {first[k]:.1f} s"
+    )
   for k in (k for k in jobs if k != "vanilla"):
     print(f"  {k} / vanilla iteration-time ratio: {med[k] / med['vanilla']:.3f}")
     # Each round's PSM iteration follows its Vanilla one: their ratio cancels
