@@ -2,9 +2,10 @@
 # Shrinks the working tree that travels with every device call, so that
 # gpu_parts.sh's pieces grow and fewer calls carry them: a branch `gpu-lite`
 # of HEAD without results/' files but its scripts and the PATHs given. The
-# jobs read their checkpoints and clips from a carried IN_DIR (`.gpu/in`), so
-# no checkpoint needs to travel in the tree: without them it is ~3 MB and the
-# wheels go in 4 pieces (with results/' 70 MB of checkpoints no carry is left).
+# jobs read their checkpoints and clips from a carried IN_DIR (`.work/gpu_in`
+# in docs/gpu.md), so no checkpoint needs to travel in the tree: without them
+# it is ~3 MB and the wheels go in 4 pieces (with results/' 70 MB of
+# checkpoints no carry is left).
 #
 #   bash results/gpu_lite_tree.sh on [PATH ...]   # keep these too (globs)
 #   GPU_WITH_CACHE=1 bash ../shared/gpu/stage.sh && bash results/gpu_parts.sh
@@ -37,5 +38,5 @@ off)
   git checkout -q "$(cat "$from")" && git branch -q -D gpu-lite && rm "$from"
   echo "back on $(git symbolic-ref --short HEAD)"
   ;;
-*) sed -n '2,16p' "$0" >&2 && exit 2 ;;
+*) sed -n '2,17p' "$0" >&2 && exit 2 ;;
 esac
