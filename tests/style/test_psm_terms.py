@@ -269,27 +269,29 @@ def test_arm_swing_waits_for_a_full_window_and_forgets_at_reset(env):
   (0, 1]; a reset empties one env's window, not the others'."""
   swing = env.reward_manager.get_term_cfg("style_arm_swing")
   weight, swing.weight = swing.weight, 0.0  # skipped by env.step: only our calls count
-  command = env.command_manager.get_term("twist").vel_command_b
-  env.reset()
-  swing.func.reset()
-  calls = torch.zeros(env.num_envs, dtype=torch.long)
-  for step in range(1, swing.func.window + 5):
-    _, _, terminated, truncated, _ = _zero_step(env)
+  try:
+    command = env.command_manager.get_term("twist").vel_command_b
+    env.reset()
+    swing.func.reset()
+    calls = torch.zeros(env.num_envs, dtype=torch.long)
+    for step in range(1, swing.func.window + 5):
+      _, _, terminated, truncated, _ = _zero_step(env)
+      command[:] = torch.tensor([0.5, 0.0, 0.0])
+      calls = torch.where(terminated | truncated, 1, calls + 1)
+      r = swing.func(env, **swing.params)
+      full = calls >= swing.func.window
+      assert torch.all(r[~full] == 0), f"arm swing before a full window, step {step}"
+      assert torch.all((r[full] > 0) & (r[full] <= 1)), f"step {step}"
+    assert full.any()
+    kept = int(full.nonzero()[0, 0])
+    swing.func.reset(torch.tensor([kept]))
     command[:] = torch.tensor([0.5, 0.0, 0.0])
-    calls = torch.where(terminated | truncated, 1, calls + 1)
     r = swing.func(env, **swing.params)
-    full = calls >= swing.func.window
-    assert torch.all(r[~full] == 0), f"arm swing before a full window, step {step}"
-    assert torch.all((r[full] > 0) & (r[full] <= 1)), f"step {step}"
-  assert full.any()
-  kept = int(full.nonzero()[0, 0])
-  swing.func.reset(torch.tensor([kept]))
-  command[:] = torch.tensor([0.5, 0.0, 0.0])
-  r = swing.func(env, **swing.params)
-  assert r[kept] == 0 and (r[full] > 0).sum() == full.sum() - 1
-  command[:] = 0.0  # standing: no swing asked for
-  assert torch.all(swing.func(env, **swing.params) == 0)
-  swing.weight = weight
+    assert r[kept] == 0 and (r[full] > 0).sum() == full.sum() - 1
+    command[:] = 0.0  # standing: no swing asked for
+    assert torch.all(swing.func(env, **swing.params) == 0)
+  finally:
+    swing.weight = weight
 
 
 def test_human_swing_grows_with_speed_and_stops_at_the_fit_range():
