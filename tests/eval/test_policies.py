@@ -46,6 +46,32 @@ def test_onnx_and_checkpoint_act_alike(stock_env, ref_policy_dir, stock_task):
   assert not zero(obs).any()
 
 
+def test_stochastic_actions_scatter_at_the_checkpoints_std(
+  stock_env, ref_policy_dir, stock_task
+):
+  """Sampled actions differ call to call around the deterministic ones, by
+  the checkpoint's std; an ONNX export, which has no noise, is refused."""
+  path = ref_policy_dir / "model_1300.pt"
+  mean = load_policy(PolicySpec("pt", stock_task, path), stock_env)
+  sample = load_policy(PolicySpec("pt", stock_task, path), stock_env, stochastic=True)
+  std = torch.load(path, map_location="cpu")["actor_state_dict"][
+    "distribution.std_param"
+  ]
+  stock_env.vec.reset()
+  obs = stock_env.vec.get_observations()
+  with torch.inference_mode():
+    a, b = sample(obs), sample(obs)
+    noise = torch.stack([sample(obs) - mean(obs) for _ in range(200)])
+  assert not torch.equal(a, b)
+  torch.testing.assert_close(noise.std((0, 1)), std, rtol=0.15, atol=0.0)
+  with pytest.raises(EvalError, match="no action noise"):
+    load_policy(
+      PolicySpec("ox", stock_task, ref_policy_dir / "policy.onnx"),
+      stock_env,
+      stochastic=True,
+    )
+
+
 def test_an_observation_mismatch_names_the_expected_task(ref_policy_dir, stock_task):
   env = EvalEnv("G1-Velocity-Vanilla", num_envs=1, device="cpu")
   try:

@@ -130,9 +130,10 @@ def policy_rates(
   protocol: ProtocolCfg | None = None,
   predictor: Path | None = None,
   reward_weights: Mapping[str, float] | None = None,
+  stochastic: bool = False,
 ) -> TermRates:
   """Every reward term's rate on a policy's nominal trials of the windows, in
-  its task (`spec.task`)."""
+  its task (`spec.task`); `stochastic` samples its actions as training does."""
   cfg = replace(protocol or ProtocolCfg(), seeds=1, envelope="none")
   env = EvalEnv(
     spec.task,
@@ -144,7 +145,7 @@ def policy_rates(
   )
   try:
     trials = [t for t in plan(schedules, cfg, env.limits) if t.group == "nominal"]
-    policy = load_policy(spec, env)
+    policy = load_policy(spec, env, stochastic=stochastic)
     manager, rows = env.env.reward_manager, []
     compute = manager.compute
 

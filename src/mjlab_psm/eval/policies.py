@@ -75,15 +75,20 @@ class PolicySpec:
     return PolicySpec(name, task, path, clip)
 
 
-def load_policy(spec: PolicySpec, env: EvalEnv, warn: bool = True) -> Policy:
+def load_policy(
+  spec: PolicySpec, env: EvalEnv, warn: bool = True, stochastic: bool = False
+) -> Policy:
   """An inference callable for `env` (checked against its actor observation;
-  with `warn`, a critic of another width is reported)."""
+  with `warn`, a critic of another width is reported). `stochastic` samples a
+  checkpoint's actions from its Gaussian, as PPO's training rollouts do."""
   if spec.path is None:
     shape = (env.num_envs, env.env.action_manager.total_action_dim)
     return lambda obs: torch.zeros(shape, device=env.device)
   groups = list(env.agent_cfg.obs_groups.get("actor", ("actor",)))
   dims = [d for g in groups for d in env.obs_dims(g)]
   if spec.path.suffix == ".onnx":
+    if stochastic:
+      raise EvalError(f"policy {spec.name!r}: an ONNX export has no action noise")
     return _onnx_policy(spec, env, dims, groups)
   ckpt = torch.load(spec.path, map_location="cpu", weights_only=False)
   weights = [v for v in ckpt.get("actor_state_dict", {}).values() if v.ndim == 2]
@@ -93,7 +98,10 @@ def load_policy(spec: PolicySpec, env: EvalEnv, warn: bool = True) -> Policy:
   if warn:
     _warn_on_another_critic(spec, env, ckpt)
   runner = actor_runner(spec.task, env.vec, spec.path, env.device)
-  return runner.get_inference_policy(device=env.device)
+  actor = runner.get_inference_policy(device=env.device)
+  if stochastic:
+    return lambda obs: actor(obs, stochastic_output=True)
+  return actor
 
 
 def _onnx_policy(spec: PolicySpec, env: EvalEnv, dims, groups: list[str]) -> Policy:
