@@ -9,13 +9,17 @@ policy's std; one that pays less rewards moving its mean (results/README.md,
 
   python results/action_noise.py ../shared/data/lafan1_g1_walk \
     N=results/policies/in_progress/psm_next_1500.pt ... [--json OUT] \
-    [--reward-weight TERM W ...]
+    [--reward-weight TERM W ...] [--std-of CHECKPOINT]
+
+`--std-of` samples every policy at that checkpoint's std instead of its own,
+so that two gaits are priced under the same noise.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -49,24 +53,44 @@ def rates(spec: PolicySpec, schedules, weights, stochastic: bool) -> dict:
   }
 
 
+def trained_std(path: Path) -> torch.Tensor:
+  ckpt = torch.load(path, map_location="cpu", weights_only=False)
+  return ckpt["actor_state_dict"]["distribution.std_param"]
+
+
+def with_std(path: Path, std: torch.Tensor, folder: Path) -> Path:
+  """A copy of checkpoint `path` whose actions are sampled at `std`."""
+  ckpt = torch.load(path, map_location="cpu", weights_only=False)
+  ckpt["actor_state_dict"]["distribution.std_param"] = std.clone()
+  out = folder / path.name
+  torch.save(ckpt, out)
+  return out
+
+
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
   p.add_argument("clips", type=Path)
   p.add_argument("policies", nargs="+", help="NAME=CHECKPOINT.pt of G1-Velocity-PSM")
   p.add_argument("--json", type=Path)
   p.add_argument("--reward-weight", nargs=2, action="append", default=[])
+  p.add_argument("--std-of", type=Path, help="sample every policy at this one's std")
   args = p.parse_args()
+  folder = Path(tempfile.mkdtemp())
+  fixed = None if args.std_of is None else trained_std(args.std_of)
   weights = {t: float(w) for t, w in args.reward_weight}
   _, schedules = balance_windows(args.clips, HELD_OUT, 10.0, None)
   out = {"task": TASK, "reward_weights": weights, "windows": len(schedules)}
   for arg in args.policies:
     name, path = arg.split("=", 1)
     spec = PolicySpec.parse(f"{name}={TASK}:{path}")
-    std = torch.load(path, map_location="cpu", weights_only=False)
-    std = std["actor_state_dict"]["distribution.std_param"]
-    mean, noisy = (rates(spec, schedules, weights, s) for s in (False, True))
+    std = trained_std(spec.path) if fixed is None else fixed
+    mean = rates(spec, schedules, weights, False)
+    if fixed is not None:
+      spec = PolicySpec(name, TASK, with_std(spec.path, fixed, folder))
+    noisy = rates(spec, schedules, weights, True)
     out[name] = {
       "checkpoint": path,
+      "std_of": str(args.std_of or path),
       "std_legs": float(std[:12].mean()),
       "std_all": float(std.mean()),
       "mean_actions": mean,
