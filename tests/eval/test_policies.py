@@ -50,7 +50,7 @@ def test_stochastic_actions_scatter_at_the_checkpoints_std(
   stock_env, ref_policy_dir, stock_task
 ):
   """Sampled actions differ call to call around the deterministic ones, by
-  the checkpoint's std; an ONNX export, which has no noise, is refused."""
+  the checkpoint's std; an ONNX export or zero actions, with none, are refused."""
   path = ref_policy_dir / "model_1300.pt"
   mean = load_policy(PolicySpec("pt", stock_task, path), stock_env)
   sample = load_policy(PolicySpec("pt", stock_task, path), stock_env, stochastic=True)
@@ -64,12 +64,9 @@ def test_stochastic_actions_scatter_at_the_checkpoints_std(
     noise = torch.stack([sample(obs) - mean(obs) for _ in range(200)])
   assert not torch.equal(a, b)
   torch.testing.assert_close(noise.std((0, 1)), std, rtol=0.15, atol=0.0)
-  with pytest.raises(EvalError, match="no action noise"):
-    load_policy(
-      PolicySpec("ox", stock_task, ref_policy_dir / "policy.onnx"),
-      stock_env,
-      stochastic=True,
-    )
+  for what in (ref_policy_dir / "policy.onnx", None):
+    with pytest.raises(EvalError, match="only a checkpoint has action noise"):
+      load_policy(PolicySpec("x", stock_task, what), stock_env, stochastic=True)
 
 
 def test_an_observation_mismatch_names_the_expected_task(ref_policy_dir, stock_task):

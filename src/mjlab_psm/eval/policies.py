@@ -81,14 +81,14 @@ def load_policy(
   """An inference callable for `env` (checked against its actor observation;
   with `warn`, a critic of another width is reported). `stochastic` samples a
   checkpoint's actions from its Gaussian, as PPO's training rollouts do."""
+  if stochastic and (spec.path is None or spec.path.suffix == ".onnx"):
+    raise EvalError(f"policy {spec.name!r}: only a checkpoint has action noise")
   if spec.path is None:
     shape = (env.num_envs, env.env.action_manager.total_action_dim)
     return lambda obs: torch.zeros(shape, device=env.device)
   groups = list(env.agent_cfg.obs_groups.get("actor", ("actor",)))
   dims = [d for g in groups for d in env.obs_dims(g)]
   if spec.path.suffix == ".onnx":
-    if stochastic:
-      raise EvalError(f"policy {spec.name!r}: an ONNX export has no action noise")
     return _onnx_policy(spec, env, dims, groups)
   ckpt = torch.load(spec.path, map_location="cpu", weights_only=False)
   weights = [v for v in ckpt.get("actor_state_dict", {}).values() if v.ndim == 2]
