@@ -9,7 +9,7 @@ policy's std; one that pays less rewards moving its mean (results/README.md,
 
   python results/action_noise.py ../shared/data/lafan1_g1_walk \
     N=results/policies/in_progress/psm_next_1500.pt ... [--json OUT] \
-    [--reward-weight TERM W ...] [--std-of CHECKPOINT]
+    [--reward-weight TERM W ...] [--std-of CHECKPOINT] [--seed S]
 
 `--std-of` samples every policy at that checkpoint's std instead of its own,
 so that two gaits are priced under the same noise.
@@ -42,10 +42,11 @@ SHOWN = (
 """Terms printed (the JSON has them all)."""
 
 
-def rates(spec: PolicySpec, schedules, weights, stochastic: bool) -> dict:
+def rates(spec: PolicySpec, schedules, weights, stochastic: bool, seed: int) -> dict:
   """{term: rate per second} over the windows the policy did not fall in."""
-  torch.manual_seed(0)
-  r = policy_rates(spec, schedules, reward_weights=weights, stochastic=stochastic)
+  r = policy_rates(
+    spec, schedules, reward_weights=weights, stochastic=stochastic, seed=seed
+  )
   kept = r.rates[~r.fell]
   return {
     "fell": int(r.fell.sum()),
@@ -74,20 +75,26 @@ def main() -> None:
   p.add_argument("--json", type=Path)
   p.add_argument("--reward-weight", nargs=2, action="append", default=[])
   p.add_argument("--std-of", type=Path, help="sample every policy at this one's std")
+  p.add_argument("--seed", type=int, default=0, help="of the sampled actions")
   args = p.parse_args()
   folder = Path(tempfile.mkdtemp())
   fixed = None if args.std_of is None else trained_std(args.std_of)
   weights = {t: float(w) for t, w in args.reward_weight}
   _, schedules = balance_windows(args.clips, HELD_OUT, 10.0, None)
-  out = {"task": TASK, "reward_weights": weights, "windows": len(schedules)}
+  out = {
+    "task": TASK,
+    "reward_weights": weights,
+    "windows": len(schedules),
+    "seed": args.seed,
+  }
   for arg in args.policies:
     name, path = arg.split("=", 1)
     spec = PolicySpec.parse(f"{name}={TASK}:{path}")
     std = trained_std(spec.path) if fixed is None else fixed
-    mean = rates(spec, schedules, weights, False)
+    mean = rates(spec, schedules, weights, False, args.seed)
     if fixed is not None:
       spec = PolicySpec(name, TASK, with_std(spec.path, fixed, folder))
-    noisy = rates(spec, schedules, weights, True)
+    noisy = rates(spec, schedules, weights, True, args.seed)
     out[name] = {
       "checkpoint": path,
       "std_of": str(args.std_of or path),

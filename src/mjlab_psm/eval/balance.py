@@ -131,15 +131,17 @@ def policy_rates(
   predictor: Path | None = None,
   reward_weights: Mapping[str, float] | None = None,
   stochastic: bool = False,
+  seed: int = 0,
 ) -> TermRates:
   """Every reward term's rate on a policy's nominal trials of the windows, in
-  its task (`spec.task`); `stochastic` samples its actions as training does."""
+  its task (`spec.task`); `stochastic` samples its actions as training does,
+  from torch's generator as the env's `seed` leaves it."""
   cfg = replace(protocol or ProtocolCfg(), seeds=1, envelope="none")
   env = EvalEnv(
     spec.task,
     len(schedules),
     device,
-    0,
+    seed,
     predictor=predictor,
     reward_weights=reward_weights,
   )
