@@ -77,7 +77,12 @@ def main() -> None:
   p.add_argument("--std-of", type=Path, help="sample every policy at this one's std")
   p.add_argument("--seed", type=int, default=0, help="of the sampled actions")
   args = p.parse_args()
-  folder = Path(tempfile.mkdtemp())
+  with tempfile.TemporaryDirectory() as folder:
+    price(args, Path(folder))
+
+
+def price(args: argparse.Namespace, folder: Path) -> None:
+  """Every policy both ways; `folder` holds the copies at `--std-of`'s std."""
   fixed = None if args.std_of is None else trained_std(args.std_of)
   weights = {t: float(w) for t, w in args.reward_weight}
   _, schedules = balance_windows(args.clips, HELD_OUT, 10.0, None)
